@@ -1,0 +1,15 @@
+// The defectmap subcommands. Each registers itself on the CLI11 app and returns its handler; main() runs the
+// chosen one and turns any exception into one line on stderr and exit code 1.
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace dm::cli {
+
+using Handler = std::function<int()>;
+
+Handler addInfo(CLI::App& app);
+Handler addSelftest(CLI::App& app);
+
+}  // namespace dm::cli

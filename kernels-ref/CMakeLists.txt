@@ -1,0 +1,7 @@
+# Plain C++ twins of every kernel. No Vulkan here: the pipeline runs on these alone with --device ref.
+add_library(defectmap_ref STATIC
+  area_integrate.cpp)
+target_include_directories(defectmap_ref PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(defectmap_ref PUBLIC defectmap_iface)
+# Exactly the arithmetic written: no fused multiply-add, no reassociation.
+target_compile_options(defectmap_ref PRIVATE -ffp-contract=off -fno-fast-math)

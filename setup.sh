@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package defectmap needs to build, test and benchmark. Idempotent: a package that
+# is already installed is skipped, and apt is not touched when nothing is missing. Run as root (or with sudo
+# available). Enables bookworm-backports for Mesa 25 lavapipe (Vulkan 1.4, faster) and Catch2 3.
+set -euo pipefail
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+# Packages from bookworm itself.
+BASE=(
+  build-essential cmake ninja-build pkg-config git
+  libvulkan-dev vulkan-validationlayers vulkan-tools
+  glslang-tools glslang-dev spirv-tools
+  libeigen3-dev libopencv-dev libflann-dev liblz4-dev
+  colmap
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libyaml-cpp-dev libbenchmark-dev
+)
+# Packages taken from bookworm-backports (newer versions matter for these).
+BACKPORTS=(mesa-vulkan-drivers libcatch2-dev)
+
+installed() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok installed"; }
+
+missing_base=()
+for p in "${BASE[@]}"; do installed "$p" || missing_base+=("$p"); done
+missing_bp=()
+for p in "${BACKPORTS[@]}"; do installed "$p" || missing_bp+=("$p"); done
+# bookworm's own Mesa (22.3) counts as missing: the backport is faster and supports Vulkan 1.4.
+if installed mesa-vulkan-drivers; then
+  v=$(dpkg-query -W -f='${Version}' mesa-vulkan-drivers)
+  if dpkg --compare-versions "$v" lt 24; then missing_bp+=(mesa-vulkan-drivers); fi
+fi
+
+if [ ${#missing_base[@]} -eq 0 ] && [ ${#missing_bp[@]} -eq 0 ]; then
+  echo "setup: all packages present"
+  exit 0
+fi
+
+if [ ${#missing_bp[@]} -gt 0 ] && ! grep -rqs "bookworm-backports" /etc/apt/sources.list /etc/apt/sources.list.d/; then
+  echo "setup: enabling bookworm-backports"
+  printf 'Types: deb\nURIs: http://deb.debian.org/debian\nSuites: bookworm-backports\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' |
+    $SUDO tee /etc/apt/sources.list.d/defectmap-backports.sources >/dev/null
+fi
+
+export DEBIAN_FRONTEND=noninteractive
+echo "setup: installing ${missing_base[*]} ${missing_bp[*]}"
+$SUDO apt-get update -qq
+if [ ${#missing_base[@]} -gt 0 ]; then
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing_base[@]}"
+fi
+if [ ${#missing_bp[@]} -gt 0 ]; then
+  $SUDO apt-get install -y -qq --no-install-recommends -t bookworm-backports "${missing_bp[@]}"
+fi
+echo "setup: done"

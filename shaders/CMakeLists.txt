@@ -1,0 +1,33 @@
+# GLSL compute kernels -> SPIR-V (glslangValidator, validated with --spirv-val) -> C headers in the build
+# tree, embedded in the engine library. Includes are tracked through glslang's depfile, so editing an
+# interface header in iface/ rebuilds every shader that includes it. Nothing generated is committed.
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+set(DEFECTMAP_KERNELS area_integrate copy)
+set(SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/spirv)
+file(MAKE_DIRECTORY ${SPIRV_DIR})
+
+set(headers "")
+foreach(kernel IN LISTS DEFECTMAP_KERNELS)
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/${kernel}.comp)
+  set(out ${SPIRV_DIR}/${kernel}.spv.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --spirv-val -Os
+            -I${CMAKE_CURRENT_SOURCE_DIR} --vn ${kernel}_spirv
+            --depfile ${out}.d -o ${out} ${src}
+    DEPENDS ${src}
+    DEPFILE ${out}.d
+    COMMENT "glslang ${kernel}.comp"
+    VERBATIM)
+  list(APPEND headers ${out})
+endforeach()
+add_custom_target(defectmap_spirv DEPENDS ${headers})
+
+# The interface headers (iface/*.h) are shared by GLSL and C++: this target carries their include path.
+add_library(defectmap_iface INTERFACE)
+target_include_directories(defectmap_iface INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_library(defectmap_spirv_headers INTERFACE)
+target_include_directories(defectmap_spirv_headers INTERFACE ${SPIRV_DIR})
+add_dependencies(defectmap_spirv_headers defectmap_spirv)
