@@ -242,6 +242,9 @@ Context::Context(const ContextOptions& options) {
     if (cap == 0 && !envString("DEFECTMAP_MAX_BINDING_BYTES").empty())
       cap = std::strtoull(envString("DEFECTMAP_MAX_BINDING_BYTES").c_str(), nullptr, 10);
     if (cap > 0) info_.limits.maxStorageBufferRange = std::min(cap, info_.limits.deviceStorageBufferRange);
+    if (options.maxGroupsX > 0)
+      info_.limits.maxWorkGroupCount[0] = std::min(options.maxGroupsX, info_.limits.maxWorkGroupCount[0]);
+    forceStaging_ = options.forceStaging || envFlag("DEFECTMAP_FORCE_STAGING");
     spdlog::info("vulkan device: {}", choiceReason_);
     createDevice();
     loadPipelineCache(options.cacheDir.value_or(defaultCacheDir()));

@@ -5,6 +5,7 @@
 //   DEFECTMAP_VALIDATION=1  enable the Khronos validation layer (with synchronization validation)
 //   DEFECTMAP_MAX_BINDING_BYTES=N  pretend the device's storage-buffer range is N bytes, so a large GPU
 //                           takes the chunked path a small device takes (tests use it)
+//   DEFECTMAP_FORCE_STAGING=1  never map device-local memory: uploads go through staging buffers
 //   DEFECTMAP_CACHE_DIR     where pipeline caches live (default $XDG_CACHE_HOME/defectmap or ~/.cache/defectmap)
 #pragma once
 #include <vulkan/vulkan.h>
@@ -63,6 +64,9 @@ struct ContextOptions {
   std::optional<bool> validation;           // empty: DEFECTMAP_VALIDATION
   std::optional<std::string> cacheDir;      // empty: see DEFECTMAP_CACHE_DIR; "" disables the cache
   std::uint64_t maxBindingBytes = 0;        // 0: DEFECTMAP_MAX_BINDING_BYTES, else the device's range
+  std::uint32_t maxGroupsX = 0;             // 0: the device's maxComputeWorkGroupCount[0] (tests lower it)
+  bool forceStaging = false;                // also DEFECTMAP_FORCE_STAGING=1: never map device-local memory,
+                                            // as on a discrete GPU without resizable BAR
 };
 
 class Context {
@@ -80,6 +84,7 @@ class Context {
   const DeviceLimits& limits() const { return info_.limits; }
   const std::string& choiceReason() const { return choiceReason_; }
   bool validationEnabled() const { return validation_; }
+  bool forceStaging() const { return forceStaging_; }
 
   VkInstance instance() const { return instance_; }
   VkPhysicalDevice physicalDevice() const { return physical_; }
@@ -126,6 +131,7 @@ class Context {
   std::string cachePath_;
   std::size_t cacheBytesLoaded_ = 0;
   bool validation_ = false;
+  bool forceStaging_ = false;
   std::uint32_t errors_ = 0;
   std::uint32_t warnings_ = 0;
   ValidationSink sink_;

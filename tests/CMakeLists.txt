@@ -1,1 +1,22 @@
+# Catch2 tests, laid out like the code they test. Every test case runs as its own ctest entry with the
+# Khronos validation layer on; a validation error fails the test that caused it.
+find_package(Catch2 3 REQUIRED)
+include(Catch)
 
+add_executable(defectmap_tests
+  support/main.cpp
+  support/gpu.cpp
+  support/random_image.cpp
+  engine/device_choice_test.cpp
+  engine/grid_test.cpp
+  engine/context_test.cpp
+  engine/buffer_test.cpp
+  engine/dispatch_test.cpp
+  kernels/area_integrate_test.cpp)
+target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
+target_link_libraries(defectmap_tests PRIVATE defectmap_engine defectmap_ref defectmap_spirv_headers Catch2::Catch2)
+target_compile_definitions(defectmap_tests PRIVATE DEFECTMAP_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
+
+catch_discover_tests(defectmap_tests
+  DISCOVERY_MODE PRE_TEST
+  PROPERTIES ENVIRONMENT "DEFECTMAP_VALIDATION=1")
