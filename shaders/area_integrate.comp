@@ -1,5 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 // See iface/area_integrate.h for the contract.
 #include "iface/area_integrate.h"
 
@@ -11,6 +12,7 @@ layout(std430, set = 0, binding = AREA_BIND_LABELS) readonly buffer LabelBuf { i
 layout(std430, set = 0, binding = AREA_BIND_PARTIALS) writeonly buffer PartialBuf { AreaPartial partials[]; };
 layout(push_constant) uniform Push { AreaParams p; };
 
+// One entry per subgroup (at most local_size of them, whatever the device's subgroup size).
 shared float s_sum[gl_WorkGroupSize.x];
 shared uint s_count[gl_WorkGroupSize.x];
 shared uint s_valid[gl_WorkGroupSize.x];
@@ -48,33 +50,35 @@ void main() {
       valid += 1u;
     }
   }
-  s_sum[lid] = sum;
-  s_count[lid] = count;
-  s_valid[lid] = valid;
-  s_box[lid] = box;
-  barrier();
-  // Fixed-order tree: the same inputs give the same float sum on every run of a device.
-  for (uint stride = local_size >> 1u; stride > 0u; stride >>= 1u) {
-    if (lid < stride) {
-      s_sum[lid] += s_sum[lid + stride];
-      s_count[lid] += s_count[lid + stride];
-      s_valid[lid] += s_valid[lid + stride];
-      const ivec4 a = s_box[lid];
-      const ivec4 b = s_box[lid + stride];
-      s_box[lid] = ivec4(min(a.xy, b.xy), max(a.zw, b.zw));
-    }
-    barrier();
+  // Reduce within each subgroup, then thread 0 adds the subgroups' results in subgroup order.
+  sum = subgroupAdd(sum);
+  count = subgroupAdd(count);
+  valid = subgroupAdd(valid);
+  box = ivec4(subgroupMin(box.xy), subgroupMax(box.zw));
+  if (subgroupElect()) {
+    s_sum[gl_SubgroupID] = sum;
+    s_count[gl_SubgroupID] = count;
+    s_valid[gl_SubgroupID] = valid;
+    s_box[gl_SubgroupID] = box;
   }
+  barrier();
   if (lid == 0u) {
     AreaPartial r;
-    r.sum = s_sum[0];
-    r.count = s_count[0];
-    r.valid_count = s_valid[0];
+    r.sum = 0.0;
+    r.count = 0u;
+    r.valid_count = 0u;
     r.pad = 0u;
-    r.min_x = s_box[0].x;
-    r.min_y = s_box[0].y;
-    r.max_x = s_box[0].z;
-    r.max_y = s_box[0].w;
+    ivec4 b = ivec4(0x7fffffff, 0x7fffffff, -1, -1);
+    for (uint i = 0u; i < gl_NumSubgroups; ++i) {
+      r.sum += s_sum[i];
+      r.count += s_count[i];
+      r.valid_count += s_valid[i];
+      b = ivec4(min(b.xy, s_box[i].xy), max(b.zw, s_box[i].zw));
+    }
+    r.min_x = b.x;
+    r.min_y = b.y;
+    r.max_x = b.z;
+    r.max_y = b.w;
     partials[p.partial_first + group] = r;
   }
 }

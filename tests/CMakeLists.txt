@@ -6,7 +6,6 @@ include(Catch)
 add_executable(defectmap_tests
   support/main.cpp
   support/gpu.cpp
-  support/random_image.cpp
   engine/device_choice_test.cpp
   engine/grid_test.cpp
   engine/context_test.cpp
@@ -14,7 +13,7 @@ add_executable(defectmap_tests
   engine/dispatch_test.cpp
   kernels/area_integrate_test.cpp)
 target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
-target_link_libraries(defectmap_tests PRIVATE defectmap_engine defectmap_ref defectmap_spirv_headers Catch2::Catch2)
+target_link_libraries(defectmap_tests PRIVATE defectmap_engine defectmap_ref defectmap_spirv_headers defectmap_testdata Catch2::Catch2)
 target_compile_definitions(defectmap_tests PRIVATE DEFECTMAP_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 
 catch_discover_tests(defectmap_tests

@@ -15,7 +15,7 @@ namespace dm::engine {
 using namespace dm::iface;
 
 namespace {
-constexpr std::uint32_t kSharedBytesPerInvocation = 4 + 4 + 4 + 16;  // s_sum, s_count, s_valid, s_box
+constexpr std::uint32_t kSharedBytesPerInvocation = 4 + 4 + 4 + 16;  // s_sum, s_count, s_valid, s_box (upper bound)
 
 KernelSpec spec(std::uint32_t local) {
   return {"area_integrate", area_integrate_spirv,
@@ -32,7 +32,7 @@ AreaIntegrate::AreaIntegrate(Context& ctx)
       dummy_(ctx, 16, MemoryKind::Device, "area-dummy-labels") {}
 
 double AreaIntegrate::sumTolerance() const {
-  return (AREA_ITEMS_PER_THREAD + std::log2(static_cast<double>(local_))) * std::ldexp(1.0, -24);
+  return (AREA_ITEMS_PER_THREAD + local_) * std::ldexp(1.0, -24);
 }
 
 Buffer rasterBuffer(Context& ctx, std::span<const std::uint16_t> raster, const std::string& name) {

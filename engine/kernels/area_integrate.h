@@ -2,9 +2,11 @@
 // kernels-ref/area_integrate.h). Images larger than the storage-buffer range are integrated in chunks.
 //
 // Agreement with the reference: count, validCount and the bounding box are exact. The sum is float inside
-// a work group (AREA_ITEMS_PER_THREAD sequential adds per thread, then a log2(local size) tree) and double
-// across groups, so |gpu - ref| <= (ITEMS + log2(local)) * 2^-24 * Σ|value| over the region
-// (each of those float additions rounds once, by at most half an ulp of a partial sum bounded by Σ|value|).
+// a work group and double across groups. Inside a group a value passes through at most ITEMS sequential
+// additions in its thread, then at most (subgroup size - 1) in subgroupAdd (its order is the driver's) and
+// (number of subgroups - 1) when thread 0 adds the subgroups: at most ITEMS + local size additions, each
+// rounding by at most 2^-24 of a partial sum bounded by Σ|value|. So |gpu - ref| <= (ITEMS + local size)
+// * 2^-24 * Σ|value| over the region, on any subgroup size.
 #pragma once
 #include <cstdint>
 

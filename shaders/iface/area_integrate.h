@@ -7,7 +7,8 @@
 // [chunk_first, chunk_first + chunk_count) of the image; its buffers are bound at that chunk's offset so an
 // image larger than the device's storage-buffer range is integrated in several dispatches.
 // Each work group reduces AREA_ITEMS_PER_THREAD * local_size consecutive pixels of the chunk into one
-// AreaPartial; the host adds the partials in double, in group order (deterministic).
+// AreaPartial (per thread, then subgroup operations, then the subgroups in order); the host adds the
+// partials in double, in group order. Deterministic on a given device.
 // Map values that are not finite (NaN, ±inf: no measurement at that pixel) are left out of the sum and
 // counted as invalid; they still count as region pixels and in the bounding box.
 #ifndef DEFECTMAP_IFACE_AREA_INTEGRATE_H
@@ -21,7 +22,7 @@ DM_CONST uint AREA_BIND_LABELS = 2u;    // int[pixels]: region labels (any buffe
 DM_CONST uint AREA_BIND_PARTIALS = 3u;  // AreaPartial[groups]: one per work group, written
 DM_CONST uint AREA_BINDING_COUNT = 4u;
 DM_CONST uint AREA_LOCAL_SIZE_DEFAULT = 256u;
-DM_CONST uint AREA_ITEMS_PER_THREAD = 8u;
+DM_CONST uint AREA_ITEMS_PER_THREAD = 32u;
 
 struct AreaParams {
   uint width;          // image width (pixels), for the bounding box
@@ -36,7 +37,7 @@ struct AreaParams {
 
 // Per work group. Empty groups have count == 0, min = 0x7fffffff, max = -1.
 struct AreaPartial {
-  float sum;         // Σ finite map values over region pixels (float, tree-reduced in the group)
+  float sum;         // Σ finite map values over region pixels (float within the group)
   uint count;        // region pixels
   uint valid_count;  // region pixels with a finite map value
   uint pad;

@@ -1,0 +1,16 @@
+// Benchmark cases, one file per kernel. Each factory builds its inputs once (seeded) and returns the cases.
+#pragma once
+#include <vector>
+
+#include "harness.h"
+
+namespace dm::engine {
+class Context;
+}
+
+namespace dm::bench {
+
+std::vector<Case> copyCases(engine::Context& ctx);
+std::vector<Case> areaIntegrateCases(engine::Context& ctx);
+
+}  // namespace dm::bench

@@ -1,0 +1,50 @@
+#include "harness.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+namespace dm::bench {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+namespace {
+template <class F>
+double wallNs(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+std::vector<Row> runCases(const std::vector<Case>& cases, const Options& options) {
+  std::vector<Row> rows;
+  for (const Case& c : cases) {
+    if (!options.filter.empty() && c.kernel.find(options.filter) == std::string::npos) continue;
+    std::fprintf(stderr, "bench: %s %s\n", c.kernel.c_str(), c.size.c_str());
+    Row r{c.kernel, c.size, "", c.peerName, c.bytes};
+    r.verdict = c.verify();  // also warms up the pipeline (compiled at the first dispatch on lavapipe)
+    if (r.verdict.empty()) r.verdict = "ok";
+    std::vector<double> gpu, wall, ref, peer;
+    for (int i = 0; i < options.reps; ++i) {
+      const Timing t = c.gpu();
+      gpu.push_back(t.gpuNs);
+      wall.push_back(t.wallNs);
+      ref.push_back(c.reference());
+      if (c.peer) peer.push_back(c.peer());
+    }
+    r.gpuNs = median(gpu);
+    r.wallNs = median(wall);
+    r.refNs = median(ref);
+    r.peerNs = median(peer);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+}  // namespace dm::bench

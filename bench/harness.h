@@ -1,0 +1,42 @@
+// The benchmark harness: each case verifies its GPU output against the reference before anything is timed,
+// then times the GPU path (timestamps and wall clock), the reference, and a peer library when there is one.
+// Times are medians over repetitions. Ratios matter here, not absolute times: the machine is shared.
+#pragma once
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dm::bench {
+
+struct Timing {
+  double gpuNs = 0;   // device time from timestamp queries (0 when unavailable)
+  double wallNs = 0;  // host wall time of the call (submit + wait + host reduction)
+};
+
+struct Case {
+  std::string kernel;  // e.g. "area_integrate"
+  std::string size;    // e.g. "3840x2160"
+  double bytes = 0;    // bytes the kernel must move (reads + writes), for GB/s
+  std::function<std::string()> verify;          // "" when GPU == reference, else what differs
+  std::function<Timing()> gpu;
+  std::function<double()> reference;            // wall ns
+  std::string peerName;                         // e.g. "opencv"; empty: no peer
+  std::function<double()> peer;                 // wall ns
+};
+
+struct Row {
+  std::string kernel, size, verdict, peerName;
+  double bytes = 0, gpuNs = 0, wallNs = 0, refNs = 0, peerNs = 0;
+  double gbps() const { return gpuNs > 0 ? bytes / gpuNs : 0; }  // bytes per ns = GB/s
+};
+
+struct Options {
+  int reps = 5;
+  std::string filter;  // substring of the kernel name
+};
+
+double median(std::vector<double> v);
+std::vector<Row> runCases(const std::vector<Case>& cases, const Options& options);
+
+}  // namespace dm::bench

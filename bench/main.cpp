@@ -1,0 +1,78 @@
+// defectmap-bench: every registered kernel on the GPU path and on its reference (and a peer library where one
+// exists), verified before timing. Prints a table; --json FILE writes the same rows.
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "cases/cases.h"
+#include "engine/context.h"
+#include "harness.h"
+
+using namespace dm;
+
+int main(int argc, char** argv) {
+  CLI::App app{"defectmap-bench: GPU kernels vs their CPU references vs peer libraries"};
+  bench::Options opt;
+  std::string device, jsonPath;
+  app.add_option("--device", device, "device spec: auto, gpu, lavapipe, or an index");
+  app.add_option("--reps", opt.reps, "repetitions per case (median reported)")->check(CLI::PositiveNumber);
+  app.add_option("--filter", opt.filter, "only kernels whose name contains this");
+  app.add_option("--json", jsonPath, "also write the rows as JSON to this file");
+  CLI11_PARSE(app, argc, argv);
+  spdlog::set_level(spdlog::level::warn);
+
+  try {
+    engine::ContextOptions co;
+    co.device = device;
+    engine::Context ctx(co);
+    std::vector<bench::Case> cases;
+    for (auto& c : bench::copyCases(ctx)) cases.push_back(std::move(c));
+    for (auto& c : bench::areaIntegrateCases(ctx)) cases.push_back(std::move(c));
+    const auto rows = bench::runCases(cases, opt);
+
+    double roof = 0;  // the copy kernel's best GB/s in this run
+    for (const auto& r : rows)
+      if (r.kernel == "copy") roof = std::max(roof, r.gbps());
+    const auto& info = ctx.info();
+    std::printf("device: %s (%s %s), Vulkan %s; %d reps, medians\n", info.name.c_str(), info.driverName.c_str(),
+                info.driverInfo.c_str(), engine::versionString(info.apiVersion).c_str(), opt.reps);
+    std::printf("%-15s %-10s %10s %10s %10s %8s %10s %8s %7s %8s  %s\n", "kernel", "size", "gpu ms", "wall ms", "ref ms",
+                "ref/gpu", "peer ms", "GB/s", "of copy", "", "verify");
+    nlohmann::json j;
+    j["device"] = {{"name", info.name}, {"driver", info.driverName}, {"driver_info", info.driverInfo},
+                   {"api", engine::versionString(info.apiVersion)}};
+    j["reps"] = opt.reps;
+    j["copy_roof_gbps"] = roof;
+    j["rows"] = nlohmann::json::array();
+    int bad = 0;
+    for (const auto& r : rows) {
+      const double ratio = r.gpuNs > 0 ? r.refNs / r.gpuNs : 0;
+      const double ofCopy = roof > 0 ? r.gbps() / roof : 0;
+      char peer[32] = "-";
+      if (!r.peerName.empty()) std::snprintf(peer, sizeof peer, "%.3f", r.peerNs / 1e6);
+      char of[16] = "-";
+      if (roof > 0) std::snprintf(of, sizeof of, "%.0f%%", 100 * ofCopy);
+      std::printf("%-15s %-10s %10.3f %10.3f %10.3f %8.2f %10s %8.2f %7s %8s  %s\n", r.kernel.c_str(), r.size.c_str(),
+                  r.gpuNs / 1e6, r.wallNs / 1e6, r.refNs / 1e6, ratio, peer, r.gbps(), of,
+                  r.peerName.empty() ? "" : r.peerName.c_str(), r.verdict.c_str());
+      bad += r.verdict != "ok";
+      j["rows"].push_back({{"kernel", r.kernel}, {"size", r.size}, {"bytes", r.bytes}, {"gpu_ns", r.gpuNs},
+                           {"wall_ns", r.wallNs}, {"ref_ns", r.refNs}, {"ref_over_gpu", ratio},
+                           {"peer", r.peerName}, {"peer_ns", r.peerNs}, {"gbps", r.gbps()},
+                           {"fraction_of_copy", ofCopy}, {"verify", r.verdict}});
+    }
+    std::printf("ref/gpu > 1: the GPU path is faster. 'of copy': achieved GB/s over the copy kernel's on this device.\n");
+    if (!jsonPath.empty()) {
+      std::ofstream out(jsonPath);
+      out << j.dump(2) << "\n";
+      if (!out) throw std::runtime_error("cannot write " + jsonPath);
+    }
+    return bad ? 1 : 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "defectmap-bench: error: %s\n", e.what());
+    return 1;
+  }
+}
