@@ -1,9 +1,24 @@
-# The orchestrator and the command-line program.
+# The orchestrator (a library the tests link) and the command-line program.
+add_library(defectmap_host STATIC
+  geom/camera.cpp
+  geom/pose.cpp
+  synth/scene.cpp
+  synth/defects.cpp
+  synth/texture.cpp
+  synth/trajectory.cpp
+  synth/sensor.cpp
+  synth/render.cpp
+  synth/detector.cpp
+  synth/synth.cpp)
+target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(defectmap_host PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
+  Threads::Threads)
+
 add_executable(defectmap
   cli/main.cpp
   cli/info.cpp
-  cli/selftest.cpp)
-target_include_directories(defectmap PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(defectmap PRIVATE defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
+  cli/selftest.cpp
+  cli/synth_cmd.cpp)
+target_link_libraries(defectmap PRIVATE defectmap_host defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(defectmap PRIVATE DEFECTMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -11,5 +11,6 @@ using Handler = std::function<int()>;
 
 Handler addInfo(CLI::App& app);
 Handler addSelftest(CLI::App& app);
+Handler addSynth(CLI::App& app);
 
 }  // namespace dm::cli

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   auto reg = [&](dm::cli::Handler h) { handlers[app.get_subcommands({}).back()] = std::move(h); };
   reg(dm::cli::addInfo(app));
   reg(dm::cli::addSelftest(app));
+  reg(dm::cli::addSynth(app));
 
   try {
     app.parse(argc, argv);

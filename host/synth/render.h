@@ -1,0 +1,53 @@
+// Ray-cast rendering of a synthetic frame: the RGB image (supersampled where defects or depth edges are, so a
+// crack thinner than a pixel darkens it by its coverage), the per-pixel ground truth (defect instance with
+// the largest coverage, camera-frame depth and surface at the pixel centre), and the ToF-like depth image.
+#pragma once
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+#include "defects.h"
+#include "geom/pose.h"
+#include "scene.h"
+#include "sensor.h"
+#include "texture.h"
+
+namespace dm::synth {
+
+struct World {
+  Scene scene;
+  std::vector<Defect> defects;
+  DefectIndex index;
+  Texture texture;
+  World(Scene s, std::vector<Defect> d, std::uint64_t seed);
+};
+
+// Undistorted normalized ray (x, y) per sample position of a camera; `perPixel` samples per pixel on a
+// regular sub-grid (1 = pixel centres, 4 = 2x2, ...).
+struct RayTable {
+  int width = 0, height = 0, perPixel = 1;
+  std::vector<float> x, y;  // invalid rays: NaN
+};
+RayTable makeRayTable(const geom::Camera& cam, int perPixelSide);
+
+struct RgbFrame {
+  cv::Mat bgr;       // CV_8UC3
+  cv::Mat instance;  // CV_16U: defect id + 1 covering most of the pixel (0 none)
+  cv::Mat zbuf;      // CV_32F: camera-frame z (mm) at the pixel centre, 0 where nothing is hit
+  cv::Mat surface;   // CV_8U: surface index at the pixel centre, 255 none
+};
+
+// `exposure` scales the light; `seed` makes the sensor noise (deterministic, per pixel).
+RgbFrame renderRgb(const World& world, const Sensor& sensor, const RayTable& rays, const geom::Pose& worldToRgb,
+                   double exposure, std::uint64_t seed);
+
+// Depth image (CV_16U, mm, 0 = invalid) from the depth camera of a rig whose RGB camera has pose worldToRgb.
+// `rays` must be makeRayTable(sensor.depth, 2).
+cv::Mat renderDepth(const World& world, const Sensor& sensor, const RayTable& rays, const geom::Pose& worldToRgb,
+                    std::uint64_t seed);
+
+// Exact camera-frame depth (mm) at a pixel centre, by ray casting (0 when nothing is hit). For tests.
+double trueDepthAt(const World& world, const geom::Camera& cam, const geom::Pose& worldToCam, double u, double v);
+
+}  // namespace dm::synth
