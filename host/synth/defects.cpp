@@ -204,6 +204,28 @@ bool Defect::contains(const Vector2d& q) const {
   return false;
 }
 
+double Defect::edgeDistance(const Vector2d& q) const {
+  double best = 1e18;
+  const std::size_t n = points.size();
+  if (isCrack()) {
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      const Vector2d seg = points[i + 1] - points[i];
+      const double len2 = seg.squaredNorm();
+      const double c = len2 > 0 ? std::clamp((q - points[i]).dot(seg) / len2, 0.0, 1.0) : 0.0;
+      const double w = widths[i] + c * (widths[i + 1] - widths[i]);
+      best = std::min(best, (q - (points[i] + c * seg)).norm() - 0.5 * w);
+    }
+    return best;
+  }
+  for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
+    const Vector2d seg = points[i] - points[j];
+    const double len2 = seg.squaredNorm();
+    const double c = len2 > 0 ? std::clamp((q - points[j]).dot(seg) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (q - (points[j] + c * seg)).norm());
+  }
+  return best;
+}
+
 void measure(Defect& d) {
   d.lo = Vector2d(1e18, 1e18);
   d.hi = Vector2d(-1e18, -1e18);
@@ -299,15 +321,30 @@ DefectIndex::DefectIndex(const Scene& scene, const std::vector<Defect>& defects,
     g.ny = static_cast<int>(std::ceil(scene.surfaces[s].height / cell)) + 1;
     g.cells.resize(static_cast<std::size_t>(g.nx) * g.ny);
   }
+  auto add = [&](int id, Grid& g, Vector2d lo, Vector2d hi) {
+    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() / cell)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() / cell)));
+    const int x1 = std::min(g.nx - 1, static_cast<int>(std::floor(hi.x() / cell)));
+    const int y1 = std::min(g.ny - 1, static_cast<int>(std::floor(hi.y() / cell)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        auto& c = g.cells[static_cast<std::size_t>(y) * g.nx + x];
+        if (c.empty() || c.back() != id) c.push_back(id);
+      }
+  };
   for (std::size_t i = 0; i < defects.size(); ++i) {
     const Defect& d = defects[i];
     Grid& g = grids_[d.surface];
-    const int x0 = std::max(0, static_cast<int>(std::floor((d.lo.x() - margin) / cell)));
-    const int y0 = std::max(0, static_cast<int>(std::floor((d.lo.y() - margin) / cell)));
-    const int x1 = std::min(g.nx - 1, static_cast<int>(std::floor((d.hi.x() + margin) / cell)));
-    const int y1 = std::min(g.ny - 1, static_cast<int>(std::floor((d.hi.y() + margin) / cell)));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) g.cells[static_cast<std::size_t>(y) * g.nx + x].push_back(static_cast<int>(i));
+    const int id = static_cast<int>(i);
+    if (!d.isCrack()) {
+      add(id, g, d.lo - Vector2d::Constant(margin), d.hi + Vector2d::Constant(margin));
+      continue;
+    }
+    for (std::size_t k = 0; k + 1 < d.points.size(); ++k) {
+      const double grow = margin + 0.5 * std::max(d.widths[k], d.widths[k + 1]);
+      add(id, g, d.points[k].cwiseMin(d.points[k + 1]) - Vector2d::Constant(grow),
+          d.points[k].cwiseMax(d.points[k + 1]) + Vector2d::Constant(grow));
+    }
   }
 }
 

@@ -34,9 +34,13 @@ struct Defect {
   // Crack: distance from q to the polyline minus the local half width (< 0 inside). Area: signed distance
   // approximation (< 0 inside). Used for rendering coverage.
   bool contains(const Eigen::Vector2d& q) const;
+  // Distance (mm) from q to where the defect's edge is: crack, to the centreline minus the local half
+  // width; polygon, to the nearest edge. Used to supersample only pixels near an edge.
+  double edgeDistance(const Eigen::Vector2d& q) const;
 };
 
-// Per surface, a uniform grid of the defects whose bounding box (grown by `margin`) touches each cell.
+// Per surface, a uniform grid of the defects near each cell: polygons by their bounding box, cracks only
+// along their segments (each grown by `margin` and the half width).
 class DefectIndex {
  public:
   DefectIndex(const Scene& scene, const std::vector<Defect>& defects, double cell, double margin);

@@ -9,7 +9,7 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 World::World(Scene s, std::vector<Defect> d, std::uint64_t seed)
-    : scene(std::move(s)), defects(std::move(d)), index(scene, defects, 25.0, 6.0), texture(scene, seed) {}
+    : scene(std::move(s)), defects(std::move(d)), index(scene, defects, 25.0, 15.0), texture(scene, seed) {}
 
 namespace {
 
@@ -87,7 +87,7 @@ RayTable makeRayTable(const geom::Camera& cam, int side) {
 }
 
 RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, const geom::Pose& pose,
-                   double exposure, std::uint64_t seed) {
+                   double exposure, std::uint64_t seed, bool keepLinear) {
   const geom::Camera& cam = sensor.rgb;
   const int W = cam.width, H = cam.height;
   RgbFrame f;
@@ -115,11 +115,12 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
       f.zbuf.at<float>(v, u) = static_cast<float>(s.z);
       f.surface.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(s.surface);
       if (s.defect >= 0) f.instance.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(s.defect + 1);
-      // Near a defect (its box grown by two pixel footprints): refine.
-      const double reach = 2.5 * s.distance / cam.fx;
+      // Within two pixel footprints of a defect's edge: refine.
+      const double reach = 2.0 * s.distance / cam.fx;
       for (int id : w.index.near(s.surface, s.s, s.t)) {
         const Defect& d = w.defects[id];
-        if (s.s > d.lo.x() - reach && s.s < d.hi.x() + reach && s.t > d.lo.y() - reach && s.t < d.hi.y() + reach) {
+        if (s.s > d.lo.x() - reach && s.s < d.hi.x() + reach && s.t > d.lo.y() - reach && s.t < d.hi.y() + reach &&
+            d.edgeDistance(Vector2d(s.s, s.t)) < reach) {
           refine[k] = 1;
           break;
         }
@@ -163,6 +164,14 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
         if (c > bestCount) best = id, bestCount = c;
       f.instance.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(best + 1);
     }
+  }
+  if (keepLinear) {
+    f.linear.create(H, W, CV_32FC3);
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const Vector3d& c = rad[static_cast<std::size_t>(v) * W + u];
+        f.linear.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
+      }
   }
   // Sensor: gamma, read noise, quantization.
   for (int v = 0; v < H; ++v)

@@ -36,11 +36,12 @@ struct RgbFrame {
   cv::Mat instance;  // CV_16U: defect id + 1 covering most of the pixel (0 none)
   cv::Mat zbuf;      // CV_32F: camera-frame z (mm) at the pixel centre, 0 where nothing is hit
   cv::Mat surface;   // CV_8U: surface index at the pixel centre, 255 none
+  cv::Mat linear;    // CV_32FC3 (RGB order): linear radiance before gamma and noise, when asked for
 };
 
 // `exposure` scales the light; `seed` makes the sensor noise (deterministic, per pixel).
 RgbFrame renderRgb(const World& world, const Sensor& sensor, const RayTable& rays, const geom::Pose& worldToRgb,
-                   double exposure, std::uint64_t seed);
+                   double exposure, std::uint64_t seed, bool keepLinear = false);
 
 // Depth image (CV_16U, mm, 0 = invalid) from the depth camera of a rig whose RGB camera has pose worldToRgb.
 // `rays` must be makeRayTable(sensor.depth, 2).
