@@ -67,6 +67,9 @@ Handler addSynth(CLI::App& app) {
     });
     std::printf("synth: %s, %d frames, %d defects, %.1f s (%.2f s per frame)\n", s.out.string().c_str(), s.frames, s.defects,
                 s.seconds, s.seconds / std::max(1, s.frames));
+    std::printf("simulated detector (defect-level proxy): without voting precision %.2f recall %.2f; "
+                "with voting precision %.2f recall %.2f\n",
+                s.stats.precisionNoVote, s.stats.recallNoVote, s.stats.precisionVote, s.stats.recallVote);
     return 0;
   };
 }

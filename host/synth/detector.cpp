@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -100,7 +101,10 @@ cv::Mat shapeMask(const World& w, const geom::Camera& cam, const geom::Pose& pos
 }  // namespace
 
 std::vector<Detection> simulateDetections(const World& w, const geom::Camera& cam, const geom::Pose& pose, const RgbFrame& f,
-                                          const DetectorOptions& o, std::uint64_t seed, int frameIndex) {
+                                          const DetectorOptions& o, std::uint64_t seed, int frameIndex,
+                                          DetectionLog* log) {
+  DetectionLog scratch;
+  DetectionLog& L = log ? *log : scratch;
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frameIndex) * 0xD1B54A32D192ED03ull + 0xDE7EC7);
   std::uniform_real_distribution<double> u01(0, 1);
   const double scale = static_cast<double>(o.inputSize) / cam.width;
@@ -113,7 +117,6 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
   };
 
   for (const Defect& d : w.defects) {
-    if (unitHash(seed, 0xB11D, static_cast<std::uint64_t>(d.id)) < o.systematicMiss) continue;
     const auto pts = samplePoints(d);
     int visible = 0;
     double lengthPx = 0;
@@ -131,11 +134,13 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
     const cv::Mat full = f.instance == static_cast<std::uint16_t>(d.id + 1);
     const int pixels = cv::countNonZero(full);
     if (pixels == 0) continue;
+    L.observed.push_back(d.id);
+    if (unitHash(seed, 0xB11D, static_cast<std::uint64_t>(d.id)) < o.systematicMiss) continue;  // a blind spot
     const double sizePx = (d.isCrack() ? lengthPx : std::sqrt(static_cast<double>(pixels))) * scale;
     const Vector3d centre = w.scene.surfaces[d.surface].point(0.5 * (d.lo.x() + d.hi.x()), 0.5 * (d.lo.y() + d.hi.y()));
     const double cosView = std::abs((centre - pose.center()).normalized().dot(w.scene.surfaces[d.surface].normal()));
     const double p = o.detectProb * sizePx * sizePx / (sizePx * sizePx + o.sizeHalfPx * o.sizeHalfPx) *
-                     std::pow(cosView, o.angleExponent) * std::min(1.0, fraction / 0.8);
+                     std::pow(cosView, o.angleExponent) * std::min(1.0, fraction / 0.5);
     if (u01(rng) >= p) continue;
     cv::Mat mask;
     cv::resize(full, mask, small, 0, 0, cv::INTER_AREA);
@@ -145,12 +150,19 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
     det.confidence = std::min(0.99, 0.3 + 0.65 * p * (0.8 + 0.2 * u01(rng)));
     det.polygons = polygonsFrom(mask, scale, o, rng);
     det.truth = d.id;
-    if (!det.polygons.empty()) out.push_back(std::move(det));
+    if (!det.polygons.empty()) {
+      out.push_back(std::move(det));
+      L.detected.push_back(d.id);
+    }
   }
 
-  for (const Distractor& dis : w.texture.distractors()) {
+  const auto& distractors = w.texture.distractors();
+  for (std::size_t di = 0; di < distractors.size(); ++di) {
+    const Distractor& dis = distractors[di];
     const Vector2d centre = dis.kind == Distractor::Joint ? 0.5 * (dis.a + dis.b) : dis.a;
-    if (!visibleAt(w, cam, pose, f, dis.surface, centre) || u01(rng) >= o.distractorRate) continue;
+    if (!visibleAt(w, cam, pose, f, dis.surface, centre)) continue;
+    L.distractorsSeen.push_back(static_cast<int>(di));
+    if (u01(rng) >= o.distractorRate) continue;
     std::vector<Vector2d> outline;
     int cls = 0;
     if (dis.kind == Distractor::Joint) {  // a stretch of the joint, read as a crack
@@ -179,7 +191,10 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
     det.cls = cls;
     det.confidence = 0.25 + 0.45 * u01(rng);
     det.polygons = polygonsFrom(mask, scale, o, rng);
-    if (!det.polygons.empty()) out.push_back(std::move(det));
+    if (!det.polygons.empty()) {
+      out.push_back(std::move(det));
+      L.distractorsFired.push_back(static_cast<int>(di));
+    }
   }
 
   std::poisson_distribution<int> fpCount(o.randomFpPerImage);
@@ -200,9 +215,39 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
     det.cls = crackLike ? 0 : 1 + static_cast<int>(u01(rng) * 8) % 8;
     det.confidence = 0.2 + 0.4 * u01(rng);
     det.polygons = polygonsFrom(mask, scale, o, rng);
-    if (!det.polygons.empty()) out.push_back(std::move(det));
+    if (!det.polygons.empty()) {
+      out.push_back(std::move(det));
+      ++L.randomFalsePositives;
+    }
   }
   return out;
+}
+
+DetectorStats detectorStats(int groundTruth, const std::vector<DetectionLog>& logs, double tau) {
+  std::map<int, std::pair<int, int>> truth, distractor;  // id -> (views observing, views detecting)
+  DetectorStats s;
+  s.groundTruth = groundTruth;
+  for (const auto& L : logs) {
+    for (int id : L.observed) ++truth[id].first;
+    for (int id : L.detected) ++truth[id].second;
+    for (int id : L.distractorsSeen) ++distractor[id].first;
+    for (int id : L.distractorsFired) ++distractor[id].second;
+    s.randomFalsePositives += L.randomFalsePositives;
+  }
+  for (const auto& [id, c] : truth) {
+    s.detectedAnywhere += c.second > 0;
+    s.survivingTruth += c.second > 0 && c.second >= tau * c.first;
+  }
+  for (const auto& [id, c] : distractor) {
+    s.distractorClusters += c.second > 0;
+    s.survivingDistractors += c.second > 0 && c.second >= tau * c.first;
+  }
+  auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
+  s.recallNoVote = ratio(s.detectedAnywhere, groundTruth);
+  s.precisionNoVote = ratio(s.detectedAnywhere, s.detectedAnywhere + s.distractorClusters + s.randomFalsePositives);
+  s.recallVote = ratio(s.survivingTruth, groundTruth);
+  s.precisionVote = ratio(s.survivingTruth, s.survivingTruth + s.survivingDistractors);
+  return s;
 }
 
 std::string toYoloSeg(const std::vector<Detection>& dets, int width, int height) {

@@ -205,11 +205,13 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
   const RayTable rgbRays = makeRayTable(sensor.rgb, 1);
   const RayTable depthRays = makeRayTable(sensor.depth, 2);
 
+  DetectorStats summaryStats;
   const fs::path tmp = out.parent_path() / (out.filename().string() + ".partial-" + std::to_string(::getpid()));
   fs::remove_all(tmp);
   for (const char* d : {"rgb", "depth", "masks", "gt_masks"}) fs::create_directories(tmp / d);
   try {
     const int n = static_cast<int>(poses.size());
+    std::vector<DetectionLog> logs(poses.size());
     std::atomic<int> next{0}, done{0};
     std::mutex mu;
     std::string error;
@@ -219,7 +221,7 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
           const std::uint64_t fseed = o.seed * 1000003ull + static_cast<std::uint64_t>(i);
           const RgbFrame f = renderRgb(world, sensor, rgbRays, poses[i], exposure[i], fseed);
           const cv::Mat depth = renderDepth(world, sensor, depthRays, poses[i], fseed ^ 0xD3D3);
-          const auto dets = simulateDetections(world, sensor.rgb, poses[i], f, o.detector, o.seed, i);
+          const auto dets = simulateDetections(world, sensor.rgb, poses[i], f, o.detector, o.seed, i, &logs[i]);
           const std::string name = frameName(i);
           writeImage(tmp / "rgb" / (name + ".png"), f.bgr);
           writeImage(tmp / "depth" / (name + ".png"), depth);
@@ -246,7 +248,16 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
     if (!error.empty()) throw std::runtime_error(error);
 
     writeText(tmp / "dataset.json", datasetJson(o, sensor, n).dump(2) + "\n");
-    writeText(tmp / "gt.json", gtJson(o, world, sensor).dump(1) + "\n");
+    json gt = gtJson(o, world, sensor);
+    const DetectorStats st = detectorStats(static_cast<int>(world.defects.size()), logs);
+    gt["detector_stats"] = {
+        {"note", "defect-level proxy from the simulator's bookkeeping; the pipeline's eval measures the real figures"},
+        {"ground_truth", st.groundTruth}, {"detected_in_some_view", st.detectedAnywhere},
+        {"distractor_clusters", st.distractorClusters}, {"random_false_positives", st.randomFalsePositives},
+        {"precision_without_voting", st.precisionNoVote}, {"recall_without_voting", st.recallNoVote},
+        {"precision_with_voting", st.precisionVote}, {"recall_with_voting", st.recallVote}};
+    summaryStats = st;
+    writeText(tmp / "gt.json", gt.dump(1) + "\n");
     writeColmapText(tmp / "gt_sparse", sensor.rgb, poses);
     writeText(tmp / "gt_trajectory.txt", tumTrajectory(poses, 5.0));
   } catch (...) {
@@ -261,6 +272,7 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
   s.defects = static_cast<int>(world.defects.size());
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   s.out = out;
+  s.stats = summaryStats;
   return s;
 }
 

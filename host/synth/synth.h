@@ -39,6 +39,7 @@ struct SynthSummary {
   int defects = 0;
   double seconds = 0;
   std::filesystem::path out;
+  DetectorStats stats;
 };
 
 using Progress = std::function<void(int done, int total)>;

@@ -75,16 +75,23 @@ Vector3d Texture::concrete(int surface, double s, double t) const {
   g += 0.14 * (fbm(s / 600, t / 600, sd, 3) - 0.5);   // mottling
   g += 0.07 * (valueNoise(s / 45, t / 45, sd + 11) - 0.5);
   g += 0.10 * (valueNoise(s / 5, t / 5, sd + 23) - 0.5);  // fine grain
-  // Aggregate speckle: at most one spot per 5 mm cell, inside the cell.
-  {
-    const auto cx = static_cast<std::int64_t>(std::floor(s / 5)), cy = static_cast<std::int64_t>(std::floor(t / 5));
-    const std::uint32_t h = hash3(cx, cy, sd + 31);
-    const double kind = u01(h);
-    if (kind < 0.55) {
-      const double px = (cx + 0.3 + 0.4 * u01(hash3(cx, cy, sd + 37))) * 5, py = (cy + 0.3 + 0.4 * u01(hash3(cx, cy, sd + 41))) * 5;
-      const double r = 0.5 + 1.0 * u01(hash3(cx, cy, sd + 43));
-      if ((s - px) * (s - px) + (t - py) * (t - py) < r * r) g += kind < 0.3 ? -0.12 : 0.09;
-    }
+  g += 0.06 * (valueNoise(s / 0.8, t / 0.8, sd + 29) - 0.5);  // sand grain, visible at 4K
+  // Aggregate and sand: at most one irregular spot per cell, at two scales (3 mm and 9 mm cells), jittered
+  // positions, radii and tones, so no grid shows.
+  for (int layer = 0; layer < 2; ++layer) {
+    const double cell = layer == 0 ? 3.0 : 9.0;
+    const std::uint32_t ls = sd + 31 + 1000u * static_cast<std::uint32_t>(layer);
+    const auto cx = static_cast<std::int64_t>(std::floor(s / cell)), cy = static_cast<std::int64_t>(std::floor(t / cell));
+    if (u01(hash3(cx, cy, ls)) > (layer == 0 ? 0.45 : 0.6)) continue;
+    const double rmax = (layer == 0 ? 0.22 : 0.3) * cell;
+    const double r = rmax * (0.35 + 0.65 * u01(hash3(cx, cy, ls + 3)));
+    const double px = (cx + 0.5 + (0.5 - rmax / cell) * (2 * u01(hash3(cx, cy, ls + 5)) - 1)) * cell;
+    const double py = (cy + 0.5 + (0.5 - rmax / cell) * (2 * u01(hash3(cx, cy, ls + 7)) - 1)) * cell;
+    const double ang = std::atan2(t - py, s - px);
+    const double wobble = 1 + 0.12 * std::sin(2 * ang + 6.28 * u01(hash3(cx, cy, ls + 9))) +
+                          0.07 * std::sin(3 * ang + 6.28 * u01(hash3(cx, cy, ls + 13)));
+    const double d2 = (s - px) * (s - px) + (t - py) * (t - py);
+    if (d2 < r * r * wobble * wobble) g += 0.2 * (u01(hash3(cx, cy, ls + 11)) - 0.55);
   }
   // Bug holes: dark pores, one in eight 30 mm cells.
   {

@@ -144,3 +144,32 @@ TEST_CASE("synth refuses to overwrite what it did not write", "[synth][dataset]"
   CHECK_THROWS_WITH(generateDataset(o, scratch("bad")), ContainsSubstring("unknown preset 'bridge'"));
   fs::remove_all(out);
 }
+
+TEST_CASE("detector statistics count clusters the way paper 000 evaluates", "[synth][detector]") {
+  // Four GT defects: 0 detected in 3 of 4 views, 1 in 1 of 4, 2 never, 3 never observed. One distractor fired in
+  // 1 of 3 views, one in 2 of 2; three random false positives.
+  std::vector<DetectionLog> logs(4);
+  for (int v = 0; v < 4; ++v) {
+    logs[v].observed = {0, 1, 2};
+    if (v < 3) logs[v].detected.push_back(0);
+    if (v == 0) logs[v].detected.push_back(1);
+  }
+  for (int v = 0; v < 3; ++v) logs[v].distractorsSeen.push_back(7);
+  logs[1].distractorsFired.push_back(7);
+  for (int v = 0; v < 2; ++v) {
+    logs[v].distractorsSeen.push_back(9);
+    logs[v].distractorsFired.push_back(9);
+  }
+  logs[0].randomFalsePositives = 2;
+  logs[3].randomFalsePositives = 1;
+  const DetectorStats s = detectorStats(4, logs);
+  CHECK(s.detectedAnywhere == 2);
+  CHECK(s.distractorClusters == 2);
+  CHECK(s.randomFalsePositives == 3);
+  CHECK(s.survivingTruth == 1);        // 3/4 >= 0.5; 1/4 is voted out
+  CHECK(s.survivingDistractors == 1);  // 2/2 survives, 1/3 does not
+  CHECK(s.recallNoVote == 0.5);
+  CHECK(s.precisionNoVote == 2.0 / 7.0);
+  CHECK(s.recallVote == 0.25);
+  CHECK(s.precisionVote == 0.5);
+}
