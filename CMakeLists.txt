@@ -22,6 +22,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED)  # FLANN's multi-core radius search
+find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
 
 add_subdirectory(shaders)
 add_subdirectory(kernels-ref)
