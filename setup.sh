@@ -15,6 +15,7 @@ BASE=(
   libeigen3-dev libopencv-dev libflann-dev liblz4-dev
   colmap
   nlohmann-json3-dev libcli11-dev libspdlog-dev libyaml-cpp-dev libbenchmark-dev
+  libopen3d-dev  # benchmark peer only (DBSCAN); the build works without it
 )
 # Packages taken from bookworm-backports (newer versions matter for these).
 BACKPORTS=(mesa-vulkan-drivers libcatch2-dev)

@@ -5,9 +5,11 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <cmath>
 #include <fstream>
 
 #include "cases/cases.h"
+#include "cases/cluster_bench.h"
 #include "engine/context.h"
 #include "harness.h"
 
@@ -21,6 +23,8 @@ int main(int argc, char** argv) {
   app.add_option("--reps", opt.reps, "repetitions per case (median reported)")->check(CLI::PositiveNumber);
   app.add_option("--filter", opt.filter, "only kernels whose name contains this");
   app.add_option("--json", jsonPath, "also write the rows as JSON to this file");
+  std::vector<std::size_t> clusterSizes{100000, 1000000};
+  app.add_option("--cluster-points", clusterSizes, "point counts for the clustering benchmark")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
 
@@ -65,6 +69,36 @@ int main(int argc, char** argv) {
                            {"fraction_of_copy", ofCopy}, {"verify", r.verdict}});
     }
     std::printf("ref/gpu > 1: the GPU path is faster. 'of copy': achieved GB/s over the copy kernel's on this device.\n");
+
+    if (opt.filter.empty() || std::string("cluster").find(opt.filter) != std::string::npos) {
+      const auto crows = bench::runClusterBench(clusterSizes);
+      std::printf("\nclustering (CPU): eps 3 mm, minPts 5, crack-like points; peak = max RSS above the run's start\n");
+      std::printf("%10s %12s %9s %12s %9s %10s %12s %9s %8s %9s\n", "points", "dbscan ms", "peak MB", "full ms", "peak MB",
+                  "clusters", "peer ms", "peak MB", "peer/us", "agree");
+      nlohmann::json cj = nlohmann::json::array();
+      for (std::size_t i = 0; i < crows.size(); ++i) {
+        const auto& r = crows[i];
+        char peerMs[24] = "-", peerMb[24] = "-", ratio[24] = "-";
+        if (!r.peer.empty()) {
+          std::snprintf(peerMs, sizeof peerMs, "%.1f", r.peerMs);
+          std::snprintf(peerMb, sizeof peerMb, "%.1f", r.peerPeakMb);
+          std::snprintf(ratio, sizeof ratio, "%.2f", r.peerMs / r.dbscanMs);
+        }
+        std::printf("%10zu %12.1f %9.1f %12.1f %9.1f %10d %12s %9s %8s %8.2f%%\n", r.points, r.dbscanMs, r.dbscanPeakMb, r.fullMs,
+                    r.fullPeakMb, r.clusters, peerMs, peerMb, ratio, 100 * r.agreement);
+        nlohmann::json row = {{"points", r.points}, {"eps", r.eps}, {"dbscan_ms", r.dbscanMs}, {"dbscan_peak_mb", r.dbscanPeakMb},
+                              {"full_ms", r.fullMs}, {"full_peak_mb", r.fullPeakMb}, {"clusters", r.clusters},
+                              {"instances", r.instances}, {"peer", r.peer}, {"peer_ms", r.peerMs},
+                              {"peer_peak_mb", r.peerPeakMb}, {"peer_clusters", r.peerClusters}, {"agreement", r.agreement}};
+        if (i > 0) row["growth_exponent"] = std::log(r.dbscanMs / crows[i - 1].dbscanMs) / std::log(double(r.points) / crows[i - 1].points);
+        cj.push_back(row);
+      }
+      if (crows.size() > 1)
+        std::printf("dbscan time grows as n^%.2f from %zu to %zu points\n",
+                    std::log(crows.back().dbscanMs / crows.front().dbscanMs) / std::log(double(crows.back().points) / crows.front().points),
+                    crows.front().points, crows.back().points);
+      j["cluster"] = cj;
+    }
     if (!jsonPath.empty()) {
       std::ofstream out(jsonPath);
       out << j.dump(2) << "\n";

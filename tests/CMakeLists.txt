@@ -25,3 +25,10 @@ target_compile_definitions(defectmap_tests PRIVATE DEFECTMAP_TEST_CACHE_DIR="${C
 catch_discover_tests(defectmap_tests
   DISCOVERY_MODE PRE_TEST
   PROPERTIES ENVIRONMENT "DEFECTMAP_VALIDATION=1")
+
+# The benchmark verifies every kernel against its reference before timing and exits 1 on a mismatch: run it
+# once, small, so a broken benchmark (or a kernel that drifts from its twin on its inputs) fails CI.
+if(DEFECTMAP_BUILD_BENCH)
+  add_test(NAME bench_smoke COMMAND defectmap-bench --reps 1 --cluster-points 20000 50000)
+  set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT "DEFECTMAP_VALIDATION=1" TIMEOUT 600)
+endif()
