@@ -1,7 +1,9 @@
 # Plain C++ twins of every kernel. No Vulkan here: the pipeline runs on these alone with --device ref.
 add_library(defectmap_ref STATIC
-  area_integrate.cpp)
+  area_integrate.cpp
+  depth_warp.cpp
+  scale_map.cpp)
 target_include_directories(defectmap_ref PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(defectmap_ref PUBLIC defectmap_iface)
+target_link_libraries(defectmap_ref PUBLIC defectmap_iface PRIVATE Eigen3::Eigen)
 # Exactly the arithmetic written: no fused multiply-add, no reassociation.
 target_compile_options(defectmap_ref PRIVATE -ffp-contract=off -fno-fast-math)

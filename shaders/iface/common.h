@@ -14,6 +14,13 @@
 #define DM_CONST inline constexpr
 DM_IFACE_BEGIN
 using uint = std::uint32_t;
+// std430 layouts of GLSL's vectors as they appear in buffers and push constants.
+struct alignas(8) vec2 {
+  float x, y;
+};
+struct alignas(16) vec4 {
+  float x, y, z, w;
+};
 DM_IFACE_END
 #else
 #define DM_IFACE_BEGIN

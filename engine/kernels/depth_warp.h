@@ -1,0 +1,43 @@
+// GPU wrapper of depth_warp (contract: shaders/iface/depth_warp.h; twin: kernels-ref/depth_warp.h).
+// One frame per run(): upload the depth image, then project, reset, raster pass 1 and 2, resolve in one
+// submission. Results stay on the device until the next run (alignedDepth() feeds scale_map directly).
+#pragma once
+#include <cstdint>
+#include <span>
+
+#include "engine/buffer.h"
+#include "engine/pipeline.h"
+#include "iface/depth_warp.h"
+
+namespace dm::engine {
+
+class Context;
+
+class DepthWarp {
+ public:
+  explicit DepthWarp(Context& ctx);
+
+  // `rays`: vec2 per depth pixel (the depth camera's undistortion map, uploaded once per camera).
+  void run(std::span<const std::uint16_t> depth, const Buffer& rays, const iface::DepthProjectParams& project,
+           float edgeAbsMm, float edgeRel);
+  // Raster and resolve only, on vertices already on the device (tests hold these exact against the twin).
+  void rasterize(const Buffer& vertices, std::uint32_t depthWidth, std::uint32_t depthHeight, std::uint32_t outWidth,
+                 std::uint32_t outHeight, float edgeAbsMm, float edgeRel);
+
+  const Buffer& vertices() const { return verts_; }
+  const Buffer& winners() const { return winner_; }
+  const Buffer& alignedDepth() const { return depthOut_; }  // float per output pixel, mm, 0 = invalid
+  double lastGpuNs() const { return lastGpuNs_; }
+
+ private:
+  void ensure(Buffer& b, VkDeviceSize bytes, const char* name);
+  void recordRaster(class Recorder& rec, const Buffer& verts, const iface::DepthRasterParams& p);
+
+  Context& ctx_;
+  std::uint32_t local_;
+  Pipeline project_, raster_, resolve_;
+  Buffer depthIn_, verts_, keys_, winner_, depthOut_;
+  double lastGpuNs_ = 0;
+};
+
+}  // namespace dm::engine

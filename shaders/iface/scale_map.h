@@ -1,0 +1,35 @@
+// scale_map: per RGB pixel, from the aligned depth d (mm): sx = d / fx and sy = d / fy (mm per pixel, paper
+// 000 §2.3), and the tilt-aware area (mm²) of the pixel's footprint on the surface (paper 001's organized-mesh
+// area): with P = d * (x, y, 1) the back-projected point of the pixel's undistorted ray, the surface normal n
+// from the cross product of chords P(+step) - P(-step) along u and v (one-sided at the image border or where
+// one neighbour is missing), and the footprint on that tangent plane d² / (|n . (x, y, 1)| fx fy). Chords of
+// a plane lie in it, so the normal, and the area, are exact on planes whatever the step. Invalid: NaN
+// (sx, sy where d = 0; the area also where a needed neighbour is missing or lies across a depth edge).
+#ifndef DEFECTMAP_IFACE_SCALE_MAP_H
+#define DEFECTMAP_IFACE_SCALE_MAP_H
+#include "common.h"
+
+DM_IFACE_BEGIN
+DM_CONST uint SM_BIND_DEPTH = 0u;  // float[W*H]: aligned depth (mm), 0 = invalid
+DM_CONST uint SM_BIND_RAYS = 1u;   // vec2[W*H]: undistorted normalized ray per pixel
+DM_CONST uint SM_BIND_SX = 2u;     // float[W*H]
+DM_CONST uint SM_BIND_SY = 3u;     // float[W*H]
+DM_CONST uint SM_BIND_AREA = 4u;   // float[W*H]
+DM_CONST uint SM_BINDING_COUNT = 5u;
+DM_CONST uint SM_LOCAL_SIZE_DEFAULT = 128u;
+
+struct ScaleMapParams {
+  uint width, height;
+  float fx, fy;          // of the (possibly scaled) RGB camera the depth is aligned to
+  float edge_abs_mm;     // a neighbour farther than edge_abs_mm + edge_rel * d in depth is across an edge
+  float edge_rel;
+  uint groups_x;
+  uint step;             // differences over +-step pixels (>= 1): a baseline spanning the depth camera's
+                         // pixel keeps its quantization out of the surface's tilt
+};
+DM_IFACE_END
+
+#ifdef __cplusplus
+static_assert(sizeof(dm::iface::ScaleMapParams) == 32);
+#endif
+#endif
