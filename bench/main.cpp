@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
     std::vector<bench::Case> cases;
     for (auto& c : bench::copyCases(ctx)) cases.push_back(std::move(c));
     for (auto& c : bench::areaIntegrateCases(ctx)) cases.push_back(std::move(c));
+    if (opt.filter.empty() || std::string("depth_warp scale_map").find(opt.filter) != std::string::npos)
+      for (auto& c : bench::scaleCases(ctx)) cases.push_back(std::move(c));
     const auto rows = bench::runCases(cases, opt);
 
     double roof = 0;  // the copy kernel's best GB/s in this run
@@ -43,7 +45,7 @@ int main(int argc, char** argv) {
     const auto& info = ctx.info();
     std::printf("device: %s (%s %s), Vulkan %s; %d reps, medians\n", info.name.c_str(), info.driverName.c_str(),
                 info.driverInfo.c_str(), engine::versionString(info.apiVersion).c_str(), opt.reps);
-    std::printf("%-15s %-10s %10s %10s %10s %8s %10s %8s %7s %8s  %s\n", "kernel", "size", "gpu ms", "wall ms", "ref ms",
+    std::printf("%-15s %-18s %10s %10s %10s %8s %10s %8s %7s %8s  %s\n", "kernel", "size", "gpu ms", "wall ms", "ref ms",
                 "ref/gpu", "peer ms", "GB/s", "of copy", "", "verify");
     nlohmann::json j;
     j["device"] = {{"name", info.name}, {"driver", info.driverName}, {"driver_info", info.driverInfo},
@@ -59,7 +61,7 @@ int main(int argc, char** argv) {
       if (!r.peerName.empty()) std::snprintf(peer, sizeof peer, "%.3f", r.peerNs / 1e6);
       char of[16] = "-";
       if (roof > 0) std::snprintf(of, sizeof of, "%.0f%%", 100 * ofCopy);
-      std::printf("%-15s %-10s %10.3f %10.3f %10.3f %8.2f %10s %8.2f %7s %8s  %s\n", r.kernel.c_str(), r.size.c_str(),
+      std::printf("%-15s %-18s %10.3f %10.3f %10.3f %8.2f %10s %8.2f %7s %8s  %s\n", r.kernel.c_str(), r.size.c_str(),
                   r.gpuNs / 1e6, r.wallNs / 1e6, r.refNs / 1e6, ratio, peer, r.gbps(), of,
                   r.peerName.empty() ? "" : r.peerName.c_str(), r.verdict.c_str());
       bad += r.verdict != "ok";

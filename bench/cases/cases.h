@@ -12,5 +12,6 @@ namespace dm::bench {
 
 std::vector<Case> copyCases(engine::Context& ctx);
 std::vector<Case> areaIntegrateCases(engine::Context& ctx);
+std::vector<Case> scaleCases(engine::Context& ctx);  // depth_warp, scale_map
 
 }  // namespace dm::bench

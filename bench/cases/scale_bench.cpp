@@ -1,0 +1,127 @@
+// depth_warp (512x512 depth to 1920x1080 and 3840x2160 RGB) and scale_map on the synthetic sensor's geometry:
+// GPU (timestamps; inputs and ray maps resident) vs the reference twins. Verified before timing: winners of
+// raster+resolve on the GPU's vertices identical to the reference's, depths within 1e-5.
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "cases.h"
+#include "engine/buffer.h"
+#include "engine/context.h"
+#include "engine/kernels/depth_warp.h"
+#include "engine/kernels/scale_map.h"
+#include "kernels-ref/depth_warp.h"
+#include "kernels-ref/scale_map.h"
+#include "scale/align.h"
+#include "synth/sensor.h"
+
+namespace dm::bench {
+
+namespace {
+template <class F>
+double timeNs(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace
+
+std::vector<Case> scaleCases(engine::Context& ctx) {
+  std::vector<Case> out;
+  for (auto [w, h] : {std::pair{1920, 1080}, std::pair{3840, 2160}}) {
+    struct State {
+      synth::Sensor sensor;
+      std::vector<std::uint16_t> depth;
+      std::vector<iface::vec2> depthRays, rgbRays;
+      engine::Buffer depthRaysGpu, rgbRaysGpu;
+      iface::DepthProjectParams pp;
+      iface::ScaleMapParams sp;
+      std::unique_ptr<engine::DepthWarp> warp;
+      std::unique_ptr<engine::ScaleMap> map;
+      std::vector<float> refDepth;
+    };
+    auto s = std::make_shared<State>();
+    s->sensor = synth::femtoBoltLike(w, h, 512, 512);
+    // A wall 650 mm away, tilted 20 degrees, with a pilaster-like step: a typical frame.
+    s->depth.resize(512 * 512);
+    for (int v = 0; v < 512; ++v)
+      for (int u = 0; u < 512; ++u) {
+        const auto r = s->sensor.depth.unproject(Eigen::Vector2d(u, v));
+        double z = r ? 650.0 / (1.0 + 0.36 * r->x()) : 0;
+        if (u > 300 && u < 380) z -= 300;
+        s->depth[static_cast<std::size_t>(v) * 512 + u] = static_cast<std::uint16_t>(z > 0 && z < 3000 ? std::lround(z) : 0);
+      }
+    s->depthRays = scale::rayMap(s->sensor.depth);
+    s->rgbRays = scale::rayMap(s->sensor.rgb);
+    s->depthRaysGpu = engine::deviceBufferFrom<iface::vec2>(ctx, s->depthRays, "bench-depth-rays");
+    s->rgbRaysGpu = engine::deviceBufferFrom<iface::vec2>(ctx, s->rgbRays, "bench-rgb-rays");
+    s->pp = scale::projectParams(s->sensor.depth, s->sensor.rgb, s->sensor.depthToRgb, 1.0);
+    const float edgeRel = static_cast<float>(std::sqrt(2.0) * std::tan(80.0 * M_PI / 180) / s->sensor.depth.fx);
+    s->sp = {static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), static_cast<float>(s->sensor.rgb.fx),
+             static_cast<float>(s->sensor.rgb.fy), 10, edgeRel, 0,
+             static_cast<std::uint32_t>(std::round(s->sensor.rgb.fx / s->sensor.depth.fx))};
+    s->warp = std::make_unique<engine::DepthWarp>(ctx);
+    s->map = std::make_unique<engine::ScaleMap>(ctx);
+    const std::size_t pixels = static_cast<std::size_t>(w) * h;
+    const std::string size = "512^2->" + std::to_string(w) + "x" + std::to_string(h);
+
+    Case warp;
+    warp.kernel = "depth_warp";
+    warp.size = size;
+    warp.bytes = 512.0 * 512 * (2 + 8 + 16 + 3 * 16) + pixels * (4 * 3 + 4 * 2 + 4);  // passes over vertices and pixels
+    warp.verify = [s, &ctx, pixels, edgeRel] {
+      s->warp->run(s->depth, s->depthRaysGpu, s->pp, 10, edgeRel);
+      std::vector<iface::vec4> gv(s->depth.size());
+      engine::download(ctx, s->warp->vertices(), gv.data(), gv.size() * sizeof(iface::vec4));
+      const auto rr = ref::depthRaster({s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0}, gv);
+      std::vector<std::uint32_t> gw(pixels);
+      std::vector<float> gd(pixels);
+      engine::download(ctx, s->warp->winners(), gw.data(), pixels * 4);
+      engine::download(ctx, s->warp->alignedDepth(), gd.data(), pixels * 4);
+      if (gw != rr.winner) return std::string("winners differ");
+      for (std::size_t i = 0; i < pixels; ++i)
+        if (std::abs(gd[i] - rr.depth[i]) > 1e-5f * rr.depth[i]) return std::string("depth differs");
+      s->refDepth = rr.depth;
+      return std::string();
+    };
+    warp.gpu = [s, edgeRel] {
+      Timing t;
+      t.wallNs = timeNs([&] { s->warp->run(s->depth, s->depthRaysGpu, s->pp, 10, edgeRel); });
+      t.gpuNs = s->warp->lastGpuNs();
+      return t;
+    };
+    warp.reference = [s, edgeRel] {
+      return timeNs([&] {
+        const auto v = ref::depthProject(s->pp, s->depth, s->depthRays);
+        ref::depthRaster({s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0}, v);
+      });
+    };
+    out.push_back(std::move(warp));
+
+    Case map;
+    map.kernel = "scale_map";
+    map.size = std::to_string(w) + "x" + std::to_string(h);
+    map.bytes = pixels * (4.0 * 5 + 8 + 12);  // depth read ~5 times, rays, three outputs
+    map.verify = [s, &ctx, pixels] {
+      s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, s->sp);
+      const auto r = ref::scaleMap(s->sp, s->refDepth, s->rgbRays);
+      std::vector<float> area(pixels);
+      engine::download(ctx, s->map->area(), area.data(), pixels * 4);
+      for (std::size_t i = 0; i < pixels; ++i)
+        if (std::isnan(area[i]) != std::isnan(r.area[i]) || (!std::isnan(r.area[i]) && std::abs(area[i] - r.area[i]) > 1e-4f * r.area[i]))
+          return std::string("area differs");
+      return std::string();
+    };
+    map.gpu = [s] {
+      Timing t;
+      t.wallNs = timeNs([&] { s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, s->sp); });
+      t.gpuNs = s->map->lastGpuNs();
+      return t;
+    };
+    map.reference = [s] { return timeNs([&] { ref::scaleMap(s->sp, s->refDepth, s->rgbRays); }); };
+    out.push_back(std::move(map));
+  }
+  return out;
+}
+
+}  // namespace dm::bench
