@@ -13,15 +13,6 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
-namespace {
-template <class F>
-double wallNs(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
-
 std::vector<Row> runCases(const std::vector<Case>& cases, const Options& options) {
   std::vector<Row> rows;
   for (const Case& c : cases) {

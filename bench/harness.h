@@ -2,6 +2,7 @@
 // then times the GPU path (timestamps and wall clock), the reference, and a peer library when there is one.
 // Times are medians over repetitions. Ratios matter here, not absolute times: the machine is shared.
 #pragma once
+#include <chrono>
 #include <functional>
 #include <optional>
 #include <string>
@@ -37,6 +38,14 @@ struct Options {
 };
 
 double median(std::vector<double> v);
+
+// Wall time of f() in nanoseconds.
+template <class F>
+double timeNs(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+}
 std::vector<Row> runCases(const std::vector<Case>& cases, const Options& options);
 
 }  // namespace dm::bench

@@ -22,12 +22,6 @@ namespace {
 using iface::AreaQuery;
 using iface::AreaResult;
 
-template <class F>
-double timeNs(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-}
 
 AreaResult opencvArea(const cv::Mat& map, const cv::Mat& raster, std::uint16_t classMask) {
   cv::Mat bits, region, finite, valid;

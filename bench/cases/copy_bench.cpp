@@ -38,16 +38,10 @@ std::vector<Case> copyCases(engine::Context& ctx) {
       return back == s->host ? std::string() : std::string("copy differs");
     };
     c.gpu = [s, bytes] {
-      const auto t0 = std::chrono::steady_clock::now();
-      s->kernel->run(s->src, s->dst, bytes);
-      const double wall = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+      const double wall = timeNs([&] { s->kernel->run(s->src, s->dst, bytes); });
       return Timing{s->kernel->lastGpuNs(), wall};
     };
-    c.reference = [s, bytes] {
-      const auto t0 = std::chrono::steady_clock::now();
-      std::memcpy(s->hostDst.data(), s->host.data(), bytes);
-      return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-    };
+    c.reference = [s, bytes] { return timeNs([&] { std::memcpy(s->hostDst.data(), s->host.data(), bytes); }); };
     out.push_back(std::move(c));
   }
   return out;

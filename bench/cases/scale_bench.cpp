@@ -17,15 +17,6 @@
 
 namespace dm::bench {
 
-namespace {
-template <class F>
-double timeNs(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-}
-}  // namespace
-
 std::vector<Case> scaleCases(engine::Context& ctx) {
   std::vector<Case> out;
   for (auto [w, h] : {std::pair{1920, 1080}, std::pair{3840, 2160}}) {

@@ -1,4 +1,5 @@
 #include "dbscan.h"
+#include "union_find.h"
 
 #include <flann/flann.hpp>
 
@@ -11,26 +12,6 @@ namespace dm::cluster {
 namespace {
 
 using FlannIndex = flann::Index<flann::L2_Simple<float>>;
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
-
-bool lexLess(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-  if (a.x() != b.x()) return a.x() < b.x();
-  if (a.y() != b.y()) return a.y() < b.y();
-  return a.z() < b.z();
-}
 
 template <class Visit>
 void forEachNeighbourhood(const std::vector<Eigen::Vector3f>& points, double radius, Visit visit) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "dbscan.h"
+#include "union_find.h"
 
 namespace dm::cluster {
 
@@ -18,26 +19,6 @@ using Index = std::uint32_t;
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-bool lexLess(const Vector3f& a, const Vector3f& b) {
-  if (a.x() != b.x()) return a.x() < b.x();
-  if (a.y() != b.y()) return a.y() < b.y();
-  return a.z() < b.z();
-}
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // A piece of a split cluster: all its members, and its core (members that are not junction points), from
 // which its ends and directions are measured.
