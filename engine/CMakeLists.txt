@@ -11,7 +11,8 @@ add_library(defectmap_engine STATIC
   kernels/area_integrate.cpp
   kernels/copy.cpp
   kernels/depth_warp.cpp
-  kernels/scale_map.cpp)
+  kernels/scale_map.cpp
+  kernels/project_vote.cpp)
 target_include_directories(defectmap_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(defectmap_engine
   PUBLIC Vulkan::Vulkan defectmap_iface defectmap_ref

@@ -2,7 +2,8 @@
 add_library(defectmap_ref STATIC
   area_integrate.cpp
   depth_warp.cpp
-  scale_map.cpp)
+  scale_map.cpp
+  project_vote.cpp)
 target_include_directories(defectmap_ref PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(defectmap_ref PUBLIC defectmap_iface PRIVATE Eigen3::Eigen)
 # Exactly the arithmetic written: no fused multiply-add, no reassociation.

@@ -1,0 +1,62 @@
+// Multi-view voting (paper 000 §2.4): views packed into project_vote batches, the kernel's counts (GPU or
+// reference), and the two stages: a point is a defect point when v_d = any-defect hits / |J| >= tau1, and gets
+// class c when v_c = class-c hits / |J| >= tau2 (the largest such ratio, ties to the lower class); a defect
+// point with no class reaching tau2 is dropped as inconsistently classified.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "geom/camera.h"
+#include "geom/pose.h"
+#include "iface/project_vote.h"
+
+namespace dm::engine {
+class Context;
+}
+
+namespace dm::vote {
+
+struct View {
+  geom::Camera camera;  // full-resolution RGB camera
+  geom::Pose pose;      // world -> camera
+  std::uint32_t globalIndex = 0;
+  int maskWidth = 0, maskHeight = 0;
+  std::span<const std::uint16_t> mask;  // class bitmasks, maskWidth * maskHeight
+  int depthWidth = 0, depthHeight = 0;  // 0: no depth map (frustum-only visibility for untracked points)
+  std::span<const float> depth;         // aligned depth (mm, 0 = none)
+};
+
+struct VoteOptions {
+  float depthTolAbs = 15;     // depth test: |z - d| <= depthTolAbs + depthTolRel * z (mm)
+  float depthTolRel = 0.02f;
+  double tau1 = 0.5, tau2 = 0.5;
+  std::uint64_t batchBytes = 256ull << 20;  // masks and depths uploaded per batch at most (about)
+};
+
+struct Batch {
+  std::vector<iface::ViewRecord> records;
+  std::vector<std::uint32_t> maskWords;
+  std::vector<float> depths;
+};
+// Packs views into one batch (throws std::invalid_argument naming the view when sizes disagree).
+Batch pack(std::span<const View> views, const VoteOptions& options);
+
+struct PointVotes {
+  std::uint32_t observations = 0, anyDefect = 0;
+  std::array<std::uint32_t, iface::PV_CLASSES> perClass{};
+};
+
+// Runs the kernel over all views in batches under options.batchBytes; ctx == nullptr runs the reference.
+// Tracks: CSR offsets (points + 1) and ascending global view indices; empty offsets: no point is tracked.
+std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::vec4> points, std::span<const std::uint32_t> trackOffsets,
+                                   std::span<const std::uint32_t> trackViews, std::span<const View> views, const VoteOptions& options);
+
+struct Labels {
+  std::vector<int> cls;           // per point: class 0..8, or -1 (not a defect point, or inconsistently classified)
+  std::vector<float> vd, vc;      // the ratios (vc of the chosen class; 0 where not observed)
+};
+Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2);
+
+}  // namespace dm::vote

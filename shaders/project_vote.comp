@@ -1,0 +1,68 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// See iface/project_vote.h.
+#include "iface/project_vote.h"
+
+layout(local_size_x_id = SPEC_LOCAL_SIZE_X) in;
+layout(std430, set = 0, binding = PV_BIND_POINTS) readonly buffer PointBuf { vec4 points[]; };
+layout(std430, set = 0, binding = PV_BIND_TRACK_OFFSETS) readonly buffer TrackOffBuf { uint track_offsets[]; };
+layout(std430, set = 0, binding = PV_BIND_TRACK_VIEWS) readonly buffer TrackViewBuf { uint track_views[]; };
+layout(std430, set = 0, binding = PV_BIND_VIEWS) readonly buffer ViewBuf { ViewRecord views[]; };
+layout(std430, set = 0, binding = PV_BIND_MASKS) readonly buffer MaskBuf { uint mask_words[]; };
+layout(std430, set = 0, binding = PV_BIND_DEPTHS) readonly buffer DepthBuf { float depths[]; };
+layout(std430, set = 0, binding = PV_BIND_COUNTS) buffer CountBuf { uint counts[]; };
+layout(push_constant) uniform Push { ProjectVoteParams p; };
+
+// Nearest pixel of a full-resolution coordinate in an image of `size` pixels (image `full` wide); -1 outside.
+int lookup(float c, uint full, uint size) {
+  precise const float s = (c + 0.5) * (float(size) / float(full)) - 0.5;
+  const float r = floor(s + 0.5);
+  return (r >= 0.0 && r < float(size)) ? int(r) : -1;
+}
+
+bool in_track(uint first, uint last, uint view) {
+  for (uint k = first; k < last; ++k) {
+    const uint v = track_views[k];
+    if (v == view) return true;
+    if (v > view) return false;  // ascending
+  }
+  return false;
+}
+
+void main() {
+  const uint i = (gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
+  if (i >= p.point_count) return;
+  const vec3 x = points[i].xyz;
+  const uint t0 = track_offsets[i], t1 = track_offsets[i + 1u];
+  const bool tracked = t1 > t0;
+  uint c[PV_COUNTS];
+  for (uint k = 0u; k < PV_COUNTS; ++k) c[k] = counts[i * PV_COUNTS + k];
+  for (uint vi = 0u; vi < p.view_count; ++vi) {
+    const ViewRecord v = views[vi];
+    if (tracked && !in_track(t0, t1, v.global_index)) continue;
+    precise const vec3 q = vec3(dot(v.r0.xyz, x) + v.r0.w, dot(v.r1.xyz, x) + v.r1.w, dot(v.r2.xyz, x) + v.r2.w);
+    if (!(q.z > 0.0)) continue;
+    precise const float xn = q.x / q.z, yn = q.y / q.z;
+    precise const float r2 = xn * xn + yn * yn;
+    precise const float radial = (1.0 + r2 * (v.dist0.x + r2 * (v.dist0.y + r2 * v.dist1.x))) /
+                                 (1.0 + r2 * (v.dist1.y + r2 * (v.dist1.z + r2 * v.dist1.w)));
+    precise const float xd = xn * radial + 2.0 * v.dist0.z * xn * yn + v.dist0.w * (r2 + 2.0 * xn * xn);
+    precise const float yd = yn * radial + v.dist0.z * (r2 + 2.0 * yn * yn) + 2.0 * v.dist0.w * xn * yn;
+    precise const float u = v.intr.x * xd + v.intr.z, w = v.intr.y * yd + v.intr.w;
+    const int mu = lookup(u, v.image_width, v.mask_width), mv = lookup(w, v.image_height, v.mask_height);
+    if (mu < 0 || mv < 0) continue;
+    if (!tracked && v.depth_width > 0u) {
+      const int du = lookup(u, v.image_width, v.depth_width), dv = lookup(w, v.image_height, v.depth_height);
+      if (du < 0 || dv < 0) continue;
+      const float d = depths[v.depth_offset + uint(dv) * v.depth_width + uint(du)];
+      if (!(d > 0.0) || abs(d - q.z) > v.tol_abs + v.tol_rel * q.z) continue;  // hidden, or no depth to tell
+    }
+    c[0] += 1u;
+    const uint m = v.mask_offset * 2u + uint(mv) * v.mask_width + uint(mu);
+    const uint bits = (mask_words[m >> 1u] >> ((m & 1u) * 16u)) & 0xffffu;
+    if ((bits & 0x1ffu) != 0u) c[1] += 1u;
+    for (uint k = 0u; k < PV_CLASSES; ++k)
+      if ((bits & (1u << k)) != 0u) c[2u + k] += 1u;
+  }
+  for (uint k = 0u; k < PV_COUNTS; ++k) counts[i * PV_COUNTS + k] = c[k];
+}

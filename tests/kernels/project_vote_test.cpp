@@ -1,0 +1,166 @@
+// project_vote, GPU against the reference on a seeded scene with every awkward case: odd numbers of points and
+// views, tracked and untracked points, points behind cameras, outside images, on the border pixels, holes in
+// the depth, empty masks, masks and depths at reduced resolution, several batches.
+// Counts are integers: identical wherever the inputs decide them robustly. A projection within rounding of a
+// pixel boundary (1e-4 px here), or a depth within 1e-3 mm of the tolerance, is decided by float rounding (GPU division is
+// 2.5 ulp), so points with such a decision are left out and counted (they must be rare).
+#include <catch2/catch_test_macros.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "engine/context.h"
+#include "support/gpu.h"
+#include "vote/vote.h"
+
+using namespace dm;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+
+struct Scene {
+  std::vector<iface::vec4> points;
+  std::vector<std::uint32_t> offsets, tracks;
+  std::vector<vote::View> views;
+  std::vector<std::vector<std::uint16_t>> masks;
+  std::vector<std::vector<float>> depths;
+};
+
+// Views look at the wall z = 0 (world) from z = 500..700; depth maps hold the wall's true depth.
+Scene makeScene(std::uint32_t seed, int nViews, int nPoints) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  Scene s;
+  s.masks.resize(nViews);
+  s.depths.resize(nViews);
+  for (int k = 0; k < nViews; ++k) {
+    vote::View v;
+    v.camera = geom::Camera::fromFov(97, 61, 70, 48);
+    v.camera.dist = {0.05 * (u(rng) - 0.5), 0.02 * (u(rng) - 0.5), 0, 0, 0, 0, 0, 0};
+    const Vector3d c(200 * (u(rng) - 0.5), 100 * (u(rng) - 0.5), 500 + 200 * u(rng));
+    const Vector3d look = k == nViews - 1 ? Vector3d(0, 0, 1) : Vector3d(0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5), -1);  // last view looks away
+    v.pose = geom::lookAt(c, look, Vector3d(0, 1, 0));
+    v.globalIndex = static_cast<std::uint32_t>(10 + 3 * k);
+    const bool half = k % 2 == 1;
+    v.maskWidth = half ? 49 : 97;
+    v.maskHeight = half ? 31 : 61;
+    s.masks[k].assign(static_cast<std::size_t>(v.maskWidth) * v.maskHeight, 0);
+    if (k != 2)  // view 2 has an empty mask
+      for (auto& m : s.masks[k])
+        if (u(rng) < 0.3) m = static_cast<std::uint16_t>((1u << (rng() % 9)) | (u(rng) < 0.1 ? 1u << (rng() % 9) : 0u));
+    if (k != 3) {  // view 3 has no depth map
+      const geom::Camera dc = v.camera.scaled(half ? 1.0 : 0.5);
+      v.depthWidth = dc.width;
+      v.depthHeight = dc.height;
+      s.depths[k].assign(static_cast<std::size_t>(dc.width) * dc.height, 0);
+      for (int y = 0; y < dc.height; ++y)
+        for (int x = 0; x < dc.width; ++x) {
+          if (u(rng) < 0.05) continue;  // hole
+          const auto r = dc.unproject(Vector2d(x, y));
+          const Vector3d dw = v.pose.R.transpose() * *r;
+          const double t = -c.z() / dw.z();
+          if (t > 0) s.depths[k][static_cast<std::size_t>(y) * dc.width + x] = static_cast<float>(t * r->z());
+        }
+      v.depth = s.depths[k];
+    }
+    v.mask = s.masks[k];
+    s.views.push_back(v);
+  }
+  s.offsets.push_back(0);
+  for (int i = 0; i < nPoints; ++i) {
+    Vector3d p;
+    const double kind = u(rng);
+    if (kind < 0.7) p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 0);  // on the wall
+    else if (kind < 0.8) p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 120);  // in front: fails the depth test
+    else if (kind < 0.9) p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 900);  // behind the cameras
+    else {  // on a border pixel centre of view 0
+      const auto& v0 = s.views[0];
+      const int col = (i % 2) ? 0 : v0.camera.width - 1;
+      const auto r = v0.camera.unproject(Vector2d(col, 5 + i % 50));
+      const Vector3d dw = v0.pose.R.transpose() * *r;
+      p = v0.pose.center() + (-v0.pose.center().z() / dw.z()) * dw;
+    }
+    s.points.push_back({float(p.x()), float(p.y()), float(p.z()), 1});
+    if (u(rng) < 0.3)  // tracked: a random ascending subset of the views
+      for (const auto& v : s.views)
+        if (u(rng) < 0.5) s.tracks.push_back(v.globalIndex);
+    s.offsets.push_back(static_cast<std::uint32_t>(s.tracks.size()));
+  }
+  return s;
+}
+
+// Whether every decision for point i is far from a boundary (double precision).
+bool robust(const Scene& s, std::size_t i, const vote::VoteOptions& o) {
+  const Vector3d x(s.points[i].x, s.points[i].y, s.points[i].z);
+  // Distance (in that image's pixels) from the projection to the nearest pixel boundary that decides
+  // something: the boundaries between pixels and the image's edges, not lines outside it.
+  constexpr double kMargin = 1e-4;  // float32 projection here errs by about 1e-5 px
+  auto margin = [](double c, int full, int size) {
+    const double t = (c + 0.5) * (double(size) / full);
+    if (t < -0.5 || t > size + 0.5) return 1.0;
+    return std::abs(t - std::round(t));
+  };
+  for (const auto& v : s.views) {
+    const Vector3d q = v.pose.apply(x);
+    if (std::abs(q.z()) < 1e-3) return false;
+    const auto px = v.camera.project(q);
+    if (!px) continue;
+    if (margin(px->x(), v.camera.width, v.maskWidth) < kMargin || margin(px->y(), v.camera.height, v.maskHeight) < kMargin) return false;
+    if (v.depthWidth > 0) {
+      if (margin(px->x(), v.camera.width, v.depthWidth) < kMargin || margin(px->y(), v.camera.height, v.depthHeight) < kMargin) return false;
+      const int du = static_cast<int>(std::floor((px->x() + 0.5) * v.depthWidth / v.camera.width));
+      const int dv = static_cast<int>(std::floor((px->y() + 0.5) * v.depthHeight / v.camera.height));
+      if (du >= 0 && dv >= 0 && du < v.depthWidth && dv < v.depthHeight) {
+        const double d = v.depth[static_cast<std::size_t>(dv) * v.depthWidth + du];
+        if (d > 0 && std::abs(std::abs(d - q.z()) - (o.depthTolAbs + o.depthTolRel * q.z())) < 1e-3) return false;
+      }
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("project_vote: GPU counts equal the reference's in one batch or many", "[kernels][project_vote]") {
+  engine::Context& ctx = test::gpu();
+  const Scene s = makeScene(3, 7, 1001);
+  vote::VoteOptions o;
+  const auto ref = vote::countVotes(nullptr, s.points, s.offsets, s.tracks, s.views, o);
+  const auto gpu = vote::countVotes(&ctx, s.points, s.offsets, s.tracks, s.views, o);
+  vote::VoteOptions small = o;
+  small.batchBytes = 1;  // one view per batch
+  const auto gpuBatched = vote::countVotes(&ctx, s.points, s.offsets, s.tracks, s.views, small);
+  int skipped = 0, observedSomewhere = 0, occludedOnce = 0, defectHits = 0;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    if (!robust(s, i, o)) {
+      ++skipped;
+      continue;
+    }
+    INFO("point " << i);
+    CHECK(gpu[i].observations == ref[i].observations);
+    CHECK(gpu[i].anyDefect == ref[i].anyDefect);
+    CHECK(gpu[i].perClass == ref[i].perClass);
+    CHECK(gpuBatched[i].observations == gpu[i].observations);
+    CHECK(gpuBatched[i].perClass == gpu[i].perClass);
+    observedSomewhere += ref[i].observations > 0;
+    defectHits += ref[i].anyDefect > 0;
+    occludedOnce += s.points[i].z == 120 && ref[i].observations == 0 && s.offsets[i + 1] == s.offsets[i];
+  }
+  INFO(skipped << " of " << s.points.size() << " points had a decision within rounding of a boundary");
+  CHECK(skipped <= 15);
+  CHECK(observedSomewhere > 500);  // the scene exercises the paths it claims to
+  CHECK(defectHits > 200);
+  CHECK(occludedOnce > 20);        // points in front of the wall fail the depth test where the views have depth
+}
+
+TEST_CASE("project_vote: no views or no points or bad inputs", "[kernels][project_vote]") {
+  engine::Context& ctx = test::gpu();
+  const Scene s = makeScene(4, 3, 11);
+  const auto none = vote::countVotes(&ctx, s.points, s.offsets, s.tracks, {}, {});
+  for (const auto& v : none) CHECK(v.observations == 0);
+  CHECK(vote::countVotes(&ctx, {}, {}, {}, s.views, {}).empty());
+  std::vector<vote::View> bad = s.views;
+  bad[1].maskWidth += 1;
+  CHECK_THROWS_AS(vote::countVotes(&ctx, s.points, s.offsets, s.tracks, bad, {}), std::invalid_argument);
+}
