@@ -10,6 +10,7 @@
 
 #include "cases/cases.h"
 #include "cases/cluster_bench.h"
+#include "cases/vote_bench.h"
 #include "engine/context.h"
 #include "harness.h"
 
@@ -24,6 +25,11 @@ int main(int argc, char** argv) {
   app.add_option("--filter", opt.filter, "only kernels whose name contains this");
   app.add_option("--json", jsonPath, "also write the rows as JSON to this file");
   std::vector<std::size_t> clusterSizes{100000, 1000000};
+  std::vector<std::size_t> votePoints{100000, 1000000, 1000000}, voteViews{100, 100, 700};
+  bool voteRefAll = false;
+  app.add_option("--vote-points", votePoints, "project_vote: point counts (paired with --vote-views)")->capture_default_str();
+  app.add_option("--vote-views", voteViews, "project_vote: view counts")->capture_default_str();
+  app.add_flag("--vote-ref-all", voteRefAll, "project_vote: time the reference at every size (slow), not only the first two");
   app.add_option("--cluster-points", clusterSizes, "point counts for the clustering benchmark")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
@@ -71,6 +77,35 @@ int main(int argc, char** argv) {
                            {"fraction_of_copy", ofCopy}, {"verify", r.verdict}});
     }
     std::printf("ref/gpu > 1: the GPU path is faster. 'of copy': achieved GB/s over the copy kernel's on this device.\n");
+
+    if (opt.filter.empty() || std::string("project_vote").find(opt.filter) != std::string::npos) {
+      if (votePoints.size() != voteViews.size()) throw std::invalid_argument("--vote-points and --vote-views need the same count");
+      std::vector<std::pair<std::size_t, std::size_t>> sizes;
+      for (std::size_t i = 0; i < votePoints.size(); ++i) sizes.push_back({votePoints[i], voteViews[i]});
+      std::vector<bench::VoteRow> vrows;
+      for (std::size_t i = 0; i < sizes.size(); ++i) {
+        auto r = bench::runVoteBench(ctx, {sizes[i]}, voteRefAll || i < 2);
+        vrows.push_back(r[0]);
+      }
+      std::printf("\nproject_vote (untracked points, depth test; masks 1920x1080, depth 480x270; batches as large as one binding allows, up to 64 views)\n");
+      std::printf("%10s %7s %8s %11s %11s %11s %8s %14s %16s  %s\n", "points", "views", "batches", "gpu ms", "wall ms", "ref ms",
+                  "ref/gpu", "points/s (gpu)", "samples/s (gpu)", "verify");
+      nlohmann::json vj = nlohmann::json::array();
+      for (const auto& r : vrows) {
+        const double samples = double(r.points) * r.views;
+        char ref[32] = "-", ratio[32] = "-";
+        if (r.refMs > 0) {
+          std::snprintf(ref, sizeof ref, "%.1f", r.refMs);
+          std::snprintf(ratio, sizeof ratio, "%.2f", r.refMs / r.gpuMs);
+        }
+        std::printf("%10zu %7zu %8d %11.1f %11.1f %11s %8s %14.3g %16.3g  %s\n", r.points, r.views, r.batches, r.gpuMs, r.wallMs, ref, ratio,
+                    r.points / (r.gpuMs / 1e3), samples / (r.gpuMs / 1e3), r.refMs > 0 ? (r.verified ? "ok" : "MISMATCH") : "-");
+        bad += r.refMs > 0 && !r.verified;
+        vj.push_back({{"points", r.points}, {"views", r.views}, {"batches", r.batches}, {"gpu_ms", r.gpuMs}, {"wall_ms", r.wallMs},
+                      {"ref_ms", r.refMs}, {"verified", r.verified}, {"view_samples_per_s", samples / (r.gpuMs / 1e3)}});
+      }
+      j["project_vote"] = vj;
+    }
 
     if (opt.filter.empty() || std::string("cluster").find(opt.filter) != std::string::npos) {
       const auto crows = bench::runClusterBench(clusterSizes);

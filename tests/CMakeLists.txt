@@ -34,6 +34,6 @@ catch_discover_tests(defectmap_tests
 # The benchmark verifies every kernel against its reference before timing and exits 1 on a mismatch: run it
 # once, small, so a broken benchmark (or a kernel that drifts from its twin on its inputs) fails CI.
 if(DEFECTMAP_BUILD_BENCH)
-  add_test(NAME bench_smoke COMMAND defectmap-bench --reps 1 --cluster-points 20000 50000)
+  add_test(NAME bench_smoke COMMAND defectmap-bench --reps 1 --cluster-points 20000 50000 --vote-points 20001 50000 --vote-views 7 65)
   set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT "DEFECTMAP_VALIDATION=1" TIMEOUT 600)
 endif()

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/context.h"
 #include "engine/kernels/project_vote.h"
 #include "kernels-ref/project_vote.h"
 
@@ -69,11 +70,21 @@ std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::
     gpu = std::make_unique<engine::ProjectVote>(*ctx);
     gpu->setPoints(points, offsets, tracks);
   }
+  // A batch's masks and its depths each go into one storage binding: at most the budget and the device's range.
+  const std::uint64_t range = ctx ? ctx->limits().maxStorageBufferRange : UINT64_MAX;
+  const std::uint64_t cap = std::min<std::uint64_t>(o.batchBytes, range);
   for (std::size_t first = 0; first < views.size();) {
-    std::uint64_t bytes = 0;
+    std::uint64_t maskBytes = 0, depthBytes = 0;
     std::size_t last = first;
-    while (last < views.size() && (last == first || bytes + views[last].mask.size_bytes() + views[last].depth.size_bytes() <= o.batchBytes)) {
-      bytes += views[last].mask.size_bytes() + views[last].depth.size_bytes();
+    while (last < views.size()) {
+      const std::uint64_t m = (views[last].mask.size() + 1) / 2 * 4, d = views[last].depth.size_bytes();
+      if (m > range || d > range)
+        throw std::invalid_argument("view " + std::to_string(views[last].globalIndex) + ": its " + (m > range ? "mask" : "depth map") +
+                                    " of " + std::to_string(m > range ? m : d) + " bytes exceeds one storage binding (" +
+                                    std::to_string(range) + " bytes on this device); vote on reduced-resolution masks and depth");
+      if (last > first && (maskBytes + m > cap || depthBytes + d > cap)) break;
+      maskBytes += m;
+      depthBytes += d;
       ++last;
     }
     const Batch b = pack(views.subspan(first, last - first), o);

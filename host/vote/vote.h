@@ -32,7 +32,8 @@ struct VoteOptions {
   float depthTolAbs = 15;     // depth test: |z - d| <= depthTolAbs + depthTolRel * z (mm)
   float depthTolRel = 0.02f;
   double tau1 = 0.5, tau2 = 0.5;
-  std::uint64_t batchBytes = 256ull << 20;  // masks and depths uploaded per batch at most (about)
+  std::uint64_t batchBytes = 256ull << 20;  // masks (and, separately, depths) per batch at most; also capped by
+                                            // the device's storage-buffer range
 };
 
 struct Batch {

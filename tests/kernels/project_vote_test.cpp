@@ -5,6 +5,7 @@
 // pixel boundary (1e-4 px here), or a depth within 1e-3 mm of the tolerance, is decided by float rounding (GPU division is
 // 2.5 ulp), so points with such a decision are left out and counted (they must be rare).
 #include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
 
 #include <cmath>
 #include <random>
@@ -163,4 +164,21 @@ TEST_CASE("project_vote: no views or no points or bad inputs", "[kernels][projec
   std::vector<vote::View> bad = s.views;
   bad[1].maskWidth += 1;
   CHECK_THROWS_AS(vote::countVotes(&ctx, s.points, s.offsets, s.tracks, bad, {}), std::invalid_argument);
+}
+
+TEST_CASE("project_vote: batches respect the device's storage-buffer range", "[kernels][project_vote]") {
+  engine::ContextOptions o;
+  o.maxBindingBytes = 30000;  // masks of 11.8 kB (two per batch), full-resolution depths of 23.7 kB (one per batch)
+  auto ctx = test::makeContext(o);
+  const Scene s = makeScene(6, 5, 301);
+  const auto ref = vote::countVotes(nullptr, s.points, s.offsets, s.tracks, s.views, {});
+  const auto gpu = vote::countVotes(ctx.get(), s.points, s.offsets, s.tracks, s.views, {});
+  int differing = 0;
+  for (std::size_t i = 0; i < s.points.size(); ++i)
+    differing += gpu[i].observations != ref[i].observations || gpu[i].perClass != ref[i].perClass;
+  CHECK(differing <= 3);  // only boundary-rounding cases, as in the test above
+  o.maxBindingBytes = 16000;  // a single depth map no longer fits: a clear error, not a failed dispatch
+  auto tiny = test::makeContext(o);
+  CHECK_THROWS_WITH(vote::countVotes(tiny.get(), s.points, s.offsets, s.tracks, s.views, {}),
+                    Catch::Matchers::ContainsSubstring("exceeds one storage binding"));
 }
