@@ -88,8 +88,8 @@ int main(int argc, char** argv) {
         vrows.push_back(r[0]);
       }
       std::printf("\nproject_vote (untracked points, depth test; masks 1920x1080, depth 480x270; batches as large as one binding allows, up to 64 views)\n");
-      std::printf("%10s %7s %8s %11s %11s %11s %8s %14s %16s  %s\n", "points", "views", "batches", "gpu ms", "wall ms", "ref ms",
-                  "ref/gpu", "points/s (gpu)", "samples/s (gpu)", "verify");
+      std::printf("%10s %7s %8s %11s %11s %11s %8s %14s %16s %8s  %s\n", "points", "views", "batches", "gpu ms", "wall ms", "ref ms",
+                  "ref/gpu", "points/s (gpu)", "samples/s (gpu)", "of copy", "verify");
       nlohmann::json vj = nlohmann::json::array();
       for (const auto& r : vrows) {
         const double samples = double(r.points) * r.views;
@@ -98,8 +98,13 @@ int main(int argc, char** argv) {
           std::snprintf(ref, sizeof ref, "%.1f", r.refMs);
           std::snprintf(ratio, sizeof ratio, "%.2f", r.refMs / r.gpuMs);
         }
-        std::printf("%10zu %7zu %8d %11.1f %11.1f %11s %8s %14.3g %16.3g  %s\n", r.points, r.views, r.batches, r.gpuMs, r.wallMs, ref, ratio,
-                    r.points / (r.gpuMs / 1e3), samples / (r.gpuMs / 1e3), r.refMs > 0 ? (r.verified ? "ok" : "MISMATCH") : "-");
+        // Bytes a view-sample must touch: the point (16 B, read once per view batch from cache in practice, not
+        // counted), one mask word and one depth value (4 + 4 B): a lower bound on traffic.
+        const double gbps = samples * 8 / (r.gpuMs * 1e6);
+        char of[16] = "-";
+        if (roof > 0) std::snprintf(of, sizeof of, "%.1f%%", 100 * gbps / roof);
+        std::printf("%10zu %7zu %8d %11.1f %11.1f %11s %8s %14.3g %16.3g %8s  %s\n", r.points, r.views, r.batches, r.gpuMs, r.wallMs, ref, ratio,
+                    r.points / (r.gpuMs / 1e3), samples / (r.gpuMs / 1e3), of, r.refMs > 0 ? (r.verified ? "ok" : "MISMATCH") : "-");
         bad += r.refMs > 0 && !r.verified;
         vj.push_back({{"points", r.points}, {"views", r.views}, {"batches", r.batches}, {"gpu_ms", r.gpuMs}, {"wall_ms", r.wallMs},
                       {"ref_ms", r.refMs}, {"verified", r.verified}, {"view_samples_per_s", samples / (r.gpuMs / 1e3)}});

@@ -42,15 +42,18 @@ std::vector<std::uint16_t> planeDepth(const Plane& pl, const geom::Camera& depth
   return img;
 }
 
-void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion) {
+void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion, double outScale = 1.0) {
   synth::Sensor s = synth::femtoBoltLike(960, 540, 512, 512);
   if (!rgbDistortion) s.rgb.dist = {};
   const double unit = 0.05;  // mm per depth unit: quantization far below the 0.1 mm asked for
   const Plane pl(tilt);
   const auto img = planeDepth(pl, s.depth, s.depthToRgb, unit);
-  scale::Aligner al(ctx, s.depth, s.rgb, s.depthToRgb, unit);
+  scale::AlignOptions ao;
+  ao.outScale = outScale;
+  scale::Aligner al(ctx, s.depth, s.rgb, s.depthToRgb, unit, ao);
   const scale::AlignedFrame f = al.align(img);
   const geom::Camera& cam = al.outputCamera();
+  REQUIRE(f.width == static_cast<int>(std::lround(960 * outScale)));
   // Pixels whose plane point the sensor can measure: 16-bit depth in 0.05 mm units reaches 3.27 m, and a ToF
   // sensor returns nothing beyond 80 degrees incidence.
   int inner = 0, valid = 0, areaChecked = 0;
@@ -112,6 +115,8 @@ TEST_CASE("a plane at a known pose: aligned depth within 0.1 mm, sx exact, footp
     planeChecks(&ctx, tilt, false);
   }
   planeChecks(nullptr, 60.0, false);  // the reference path alone (no Vulkan), once
+  planeChecks(&ctx, 30.0, false, 0.5);   // aligned at half and quarter resolution
+  planeChecks(&ctx, 30.0, true, 0.25);
 }
 
 TEST_CASE("the synthetic scene's depth and poses reproduce its RGB-space depth", "[scale][align][synth]") {
