@@ -1,5 +1,7 @@
 #include "depth_warp.h"
 
+#include "project_float.h"
+
 #include <algorithm>
 #include <array>
 #include <cstring>
@@ -89,13 +91,9 @@ std::vector<vec4> depthProject(const DepthProjectParams& p, std::span<const std:
     const float qy = p.r1.x * pd[0] + p.r1.y * pd[1] + p.r1.z * pd[2] + p.t.y;
     const float qz = p.r2.x * pd[0] + p.r2.y * pd[1] + p.r2.z * pd[2] + p.t.z;
     if (!(qz > 0.0f)) continue;
-    const float x = qx / qz, y = qy / qz;
-    const float r2 = x * x + y * y;
-    const float radial = (1.0f + r2 * (p.dist0.x + r2 * (p.dist0.y + r2 * p.dist1.x))) /
-                         (1.0f + r2 * (p.dist1.y + r2 * (p.dist1.z + r2 * p.dist1.w)));
-    const float xd = x * radial + 2.0f * p.dist0.z * x * y + p.dist0.w * (r2 + 2.0f * x * x);
-    const float yd = y * radial + p.dist0.z * (r2 + 2.0f * y * y) + 2.0f * p.dist0.w * x * y;
-    out[i] = vec4{p.intr.x * xd + p.intr.z, p.intr.y * yd + p.intr.w, qz, 1.0f};
+    float u, v;
+    projectFloat(p.intr, p.dist0, p.dist1, qx, qy, qz, u, v);
+    out[i] = vec4{u, v, qz, 1.0f};
   }
   return out;
 }

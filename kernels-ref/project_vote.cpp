@@ -1,5 +1,7 @@
 #include "project_vote.h"
 
+#include "project_float.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -40,13 +42,8 @@ void projectVote(std::span<const vec4> points, std::span<const std::uint32_t> of
       const float qy = v.r1.x * x.x + v.r1.y * x.y + v.r1.z * x.z + v.r1.w;
       const float qz = v.r2.x * x.x + v.r2.y * x.y + v.r2.z * x.z + v.r2.w;
       if (!(qz > 0.0f)) continue;
-      const float xn = qx / qz, yn = qy / qz;
-      const float r2 = xn * xn + yn * yn;
-      const float radial = (1.0f + r2 * (v.dist0.x + r2 * (v.dist0.y + r2 * v.dist1.x))) /
-                           (1.0f + r2 * (v.dist1.y + r2 * (v.dist1.z + r2 * v.dist1.w)));
-      const float xd = xn * radial + 2.0f * v.dist0.z * xn * yn + v.dist0.w * (r2 + 2.0f * xn * xn);
-      const float yd = yn * radial + v.dist0.z * (r2 + 2.0f * yn * yn) + 2.0f * v.dist0.w * xn * yn;
-      const float u = v.intr.x * xd + v.intr.z, w = v.intr.y * yd + v.intr.w;
+      float u, w;
+      projectFloat(v.intr, v.dist0, v.dist1, qx, qy, qz, u, w);
       const int mu = lookup(u, v.image_width, v.mask_width), mv = lookup(w, v.image_height, v.mask_height);
       if (mu < 0 || mv < 0) continue;
       if (!tracked && v.depth_width > 0) {

@@ -2,6 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // See iface/depth_warp.h: the project dispatch.
 #include "iface/depth_warp.h"
+#include "distort_project.glsl"
 
 layout(local_size_x_id = SPEC_LOCAL_SIZE_X) in;
 layout(std430, set = 0, binding = DWP_BIND_DEPTH) readonly buffer DepthBuf { uint depth_words[]; };
@@ -25,11 +26,5 @@ void main() {
     verts[i] = vec4(0.0);
     return;
   }
-  precise const float x = q.x / q.z, y = q.y / q.z;
-  precise const float r2 = x * x + y * y;
-  precise const float radial = (1.0 + r2 * (p.dist0.x + r2 * (p.dist0.y + r2 * p.dist1.x))) /
-                               (1.0 + r2 * (p.dist1.y + r2 * (p.dist1.z + r2 * p.dist1.w)));
-  precise const float xd = x * radial + 2.0 * p.dist0.z * x * y + p.dist0.w * (r2 + 2.0 * x * x);
-  precise const float yd = y * radial + p.dist0.z * (r2 + 2.0 * y * y) + 2.0 * p.dist0.w * x * y;
-  verts[i] = vec4(p.intr.x * xd + p.intr.z, p.intr.y * yd + p.intr.w, q.z, 1.0);
+  verts[i] = vec4(distort_project(q, p.intr, p.dist0, p.dist1), q.z, 1.0);
 }

@@ -2,6 +2,7 @@
 #extension GL_GOOGLE_include_directive : require
 // See iface/project_vote.h.
 #include "iface/project_vote.h"
+#include "distort_project.glsl"
 
 layout(local_size_x_id = SPEC_LOCAL_SIZE_X) in;
 layout(std430, set = 0, binding = PV_BIND_POINTS) readonly buffer PointBuf { vec4 points[]; };
@@ -42,13 +43,8 @@ void main() {
     if (tracked && !in_track(t0, t1, v.global_index)) continue;
     precise const vec3 q = vec3(dot(v.r0.xyz, x) + v.r0.w, dot(v.r1.xyz, x) + v.r1.w, dot(v.r2.xyz, x) + v.r2.w);
     if (!(q.z > 0.0)) continue;
-    precise const float xn = q.x / q.z, yn = q.y / q.z;
-    precise const float r2 = xn * xn + yn * yn;
-    precise const float radial = (1.0 + r2 * (v.dist0.x + r2 * (v.dist0.y + r2 * v.dist1.x))) /
-                                 (1.0 + r2 * (v.dist1.y + r2 * (v.dist1.z + r2 * v.dist1.w)));
-    precise const float xd = xn * radial + 2.0 * v.dist0.z * xn * yn + v.dist0.w * (r2 + 2.0 * xn * xn);
-    precise const float yd = yn * radial + v.dist0.z * (r2 + 2.0 * yn * yn) + 2.0 * v.dist0.w * xn * yn;
-    precise const float u = v.intr.x * xd + v.intr.z, w = v.intr.y * yd + v.intr.w;
+    const vec2 uv = distort_project(q, v.intr, v.dist0, v.dist1);
+    const float u = uv.x, w = uv.y;
     const int mu = lookup(u, v.image_width, v.mask_width), mv = lookup(w, v.image_height, v.mask_height);
     if (mu < 0 || mv < 0) continue;
     if (!tracked && v.depth_width > 0u) {

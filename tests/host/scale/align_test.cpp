@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "support/ci_world.h"
 #include "support/gpu.h"
 #include "synth/render.h"
 #include "synth/synth.h"
@@ -121,13 +122,8 @@ TEST_CASE("a plane at a known pose: aligned depth within 0.1 mm, sx exact, footp
 
 TEST_CASE("the synthetic scene's depth and poses reproduce its RGB-space depth", "[scale][align][synth]") {
   engine::Context& ctx = test::gpu();
-  std::mt19937_64 rng(31);
-  synth::Scene sc = synth::makeScene("ci");
-  auto defects = synth::generateDefects(sc, synth::defaultPlan("ci"), rng);
-  synth::TrajectoryOptions to;
-  const auto poses = synth::makeTrajectory(sc, to, rng);
-  const synth::Sensor sensor = synth::makeSensor(synth::withPresetDefaults({}));
-  const synth::World world(std::move(sc), std::move(defects), 31);
+  const test::CiWorld ci = test::ciWorld(31);
+  const auto& [world, poses, sensor] = ci;
   const auto rgbRays = synth::makeRayTable(sensor.rgb, 1);
   const auto depthRays = synth::makeRayTable(sensor.depth, 2);
   scale::Aligner al(&ctx, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);

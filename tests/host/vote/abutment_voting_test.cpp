@@ -10,6 +10,7 @@
 #include "cluster/instances.h"
 #include "eval/detection_eval.h"
 #include "scale/align.h"
+#include "support/ci_world.h"
 #include "support/gpu.h"
 #include "synth/detector.h"
 #include "synth/render.h"
@@ -91,17 +92,7 @@ TEST_CASE("voting raises defect-level precision on the synthetic abutment at com
       cv::bitwise_or(bits, add, bits, one);
     }
     masks[k].assign(bits.ptr<std::uint16_t>(), bits.ptr<std::uint16_t>() + bits.total());
-    vote::View v;
-    v.camera = sensor.rgb;
-    v.pose = poses[k];
-    v.globalIndex = static_cast<std::uint32_t>(k);
-    v.maskWidth = sensor.rgb.width;
-    v.maskHeight = sensor.rgb.height;
-    v.mask = masks[k];
-    v.depthWidth = sensor.rgb.width;
-    v.depthHeight = sensor.rgb.height;
-    v.depth = depths[k];
-    views.push_back(v);
+    views.push_back(test::voteView(sensor, poses[k], static_cast<std::uint32_t>(k), masks[k], depths[k]));
   }
   // Points on the inspected surfaces every 2.5 mm.
   std::vector<iface::vec4> points;

@@ -2,6 +2,7 @@
 
 #include <catch2/catch_test_macros.hpp>
 
+#include "support/ci_world.h"
 #include "support/gpu.h"
 #include "synth/render.h"
 #include "synth/synth.h"
@@ -26,13 +27,8 @@ TEST_CASE("two-stage voting: detection ratio, then a consistent class", "[vote]"
 
 TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the views it is hidden in", "[vote][synth]") {
   engine::Context& ctx = test::gpu();
-  std::mt19937_64 rng(5);
-  synth::Scene sc = synth::makeScene("ci");
-  auto defects = synth::generateDefects(sc, synth::defaultPlan("ci"), rng);
-  synth::TrajectoryOptions to;
-  const auto poses = synth::makeTrajectory(sc, to, rng);
-  const synth::Sensor sensor = synth::makeSensor(synth::withPresetDefaults({}));
-  const synth::World world(std::move(sc), std::move(defects), 5);
+  const test::CiWorld ci = test::ciWorld(5);
+  const auto& [world, poses, sensor] = ci;
   const auto rays = synth::makeRayTable(sensor.rgb, 1);
   // Wall points just left of the pilaster (x = 1100 .. 1300, 200 mm proud) at three heights, and one on it.
   const auto& wall = world.scene.surfaces[0];
@@ -49,17 +45,8 @@ TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the
   for (std::size_t k = 0; k < poses.size(); ++k) {
     frames.push_back(synth::renderRgb(world, sensor, rays, poses[k], 1.0, 1));
     masks.emplace_back(static_cast<std::size_t>(sensor.rgb.width) * sensor.rgb.height, 1);  // every pixel "crack"
-    vote::View v;
-    v.camera = sensor.rgb;
-    v.pose = poses[k];
-    v.globalIndex = static_cast<std::uint32_t>(k);
-    v.maskWidth = sensor.rgb.width;
-    v.maskHeight = sensor.rgb.height;
-    v.mask = masks.back();
-    v.depthWidth = sensor.rgb.width;
-    v.depthHeight = sensor.rgb.height;
-    v.depth = std::span<const float>(frames.back().zbuf.ptr<float>(), frames.back().zbuf.total());  // exact aligned depth
-    views.push_back(v);
+    const std::span<const float> exact(frames.back().zbuf.ptr<float>(), frames.back().zbuf.total());  // exact aligned depth
+    views.push_back(test::voteView(sensor, poses[k], static_cast<std::uint32_t>(k), masks.back(), exact));
   }
   const auto votes = vote::countVotes(&ctx, pts, {}, {}, views, {});
   int hiddenViews = 0;
