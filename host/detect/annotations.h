@@ -1,0 +1,37 @@
+// Annotation-tool and dataset formats: COCO instance JSON (polygons, uncompressed and compressed RLE; a full
+// dataset file or a results list) and labelme JSON (polygon, rectangle and base64-PNG mask shapes).
+#pragma once
+#include <cstdint>
+#include <istream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "masks.h"
+
+namespace dm::detect {
+
+// COCO RLE: runs alternating background/foreground, column-major (down each column first).
+std::vector<std::uint32_t> cocoRleFromString(const std::string& counts, const std::string& where);
+std::string cocoRleToString(const std::vector<std::uint32_t>& counts);
+// Decodes runs into a CV_8U mask of height x width (255 inside); throws when the runs do not add up.
+cv::Mat cocoRleDecode(const std::vector<std::uint32_t>& counts, int height, int width, const std::string& where);
+
+struct CocoImageMasks {
+  std::string key;  // file_name when the file lists images, else the image id
+  int width = 0, height = 0;
+  std::vector<MaskInstance> instances;
+};
+// Classes by the COCO categories' names (results lists have no categories: by category_id).
+std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source, const ClassMap& classes, double minScore = 0);
+
+struct LabelmeMasks {
+  std::string imagePath;
+  int width = 0, height = 0;
+  std::vector<MaskInstance> instances;
+};
+LabelmeMasks readLabelme(std::istream& in, const std::string& source, const ClassMap& classes);
+
+std::vector<std::uint8_t> base64Decode(const std::string& text, const std::string& where);
+
+}  // namespace dm::detect
