@@ -16,14 +16,14 @@ struct Timing {
 };
 
 struct Case {
-  std::string kernel;  // e.g. "area_integrate"
-  std::string size;    // e.g. "3840x2160"
-  double bytes = 0;    // bytes the kernel must move (reads + writes), for GB/s
-  std::function<std::string()> verify;          // "" when GPU == reference, else what differs
+  std::string kernel;                   // e.g. "area_integrate"
+  std::string size;                     // e.g. "3840x2160"
+  double bytes = 0;                     // bytes the kernel must move (reads + writes), for GB/s
+  std::function<std::string()> verify;  // "" when GPU == reference, else what differs
   std::function<Timing()> gpu;
-  std::function<double()> reference;            // wall ns
-  std::string peerName;                         // e.g. "opencv"; empty: no peer
-  std::function<double()> peer;                 // wall ns
+  std::function<double()> reference;  // wall ns
+  std::string peerName;               // e.g. "opencv"; empty: no peer
+  std::function<double()> peer;       // wall ns
 };
 
 struct Row {

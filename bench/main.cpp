@@ -1,12 +1,12 @@
 // defectmap-bench: every registered kernel on the GPU path and on its reference (and a peer library where one
 // exists), verified before timing. Prints a table; --json FILE writes the same rows.
-#include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
-#include <cstdio>
+#include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "cases/cases.h"
 #include "cases/cluster_bench.h"
@@ -27,9 +27,11 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> clusterSizes{100000, 1000000};
   std::vector<std::size_t> votePoints{100000, 1000000, 1000000}, voteViews{100, 100, 700};
   bool voteRefAll = false;
-  app.add_option("--vote-points", votePoints, "project_vote: point counts (paired with --vote-views)")->capture_default_str();
+  app.add_option("--vote-points", votePoints, "project_vote: point counts (paired with --vote-views)")
+      ->capture_default_str();
   app.add_option("--vote-views", voteViews, "project_vote: view counts")->capture_default_str();
-  app.add_flag("--vote-ref-all", voteRefAll, "project_vote: time the reference at every size (slow), not only the first two");
+  app.add_flag("--vote-ref-all", voteRefAll,
+               "project_vote: time the reference at every size (slow), not only the first two");
   app.add_option("--cluster-points", clusterSizes, "point counts for the clustering benchmark")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
@@ -51,10 +53,12 @@ int main(int argc, char** argv) {
     const auto& info = ctx.info();
     std::printf("device: %s (%s %s), Vulkan %s; %d reps, medians\n", info.name.c_str(), info.driverName.c_str(),
                 info.driverInfo.c_str(), engine::versionString(info.apiVersion).c_str(), opt.reps);
-    std::printf("%-15s %-18s %10s %10s %10s %8s %10s %8s %7s %8s  %s\n", "kernel", "size", "gpu ms", "wall ms", "ref ms",
-                "ref/gpu", "peer ms", "GB/s", "of copy", "", "verify");
+    std::printf("%-15s %-18s %10s %10s %10s %8s %10s %8s %7s %8s  %s\n", "kernel", "size", "gpu ms", "wall ms",
+                "ref ms", "ref/gpu", "peer ms", "GB/s", "of copy", "", "verify");
     nlohmann::json j;
-    j["device"] = {{"name", info.name}, {"driver", info.driverName}, {"driver_info", info.driverInfo},
+    j["device"] = {{"name", info.name},
+                   {"driver", info.driverName},
+                   {"driver_info", info.driverInfo},
                    {"api", engine::versionString(info.apiVersion)}};
     j["reps"] = opt.reps;
     j["copy_roof_gbps"] = roof;
@@ -71,15 +75,25 @@ int main(int argc, char** argv) {
                   r.gpuNs / 1e6, r.wallNs / 1e6, r.refNs / 1e6, ratio, peer, r.gbps(), of,
                   r.peerName.empty() ? "" : r.peerName.c_str(), r.verdict.c_str());
       bad += r.verdict != "ok";
-      j["rows"].push_back({{"kernel", r.kernel}, {"size", r.size}, {"bytes", r.bytes}, {"gpu_ns", r.gpuNs},
-                           {"wall_ns", r.wallNs}, {"ref_ns", r.refNs}, {"ref_over_gpu", ratio},
-                           {"peer", r.peerName}, {"peer_ns", r.peerNs}, {"gbps", r.gbps()},
-                           {"fraction_of_copy", ofCopy}, {"verify", r.verdict}});
+      j["rows"].push_back({{"kernel", r.kernel},
+                           {"size", r.size},
+                           {"bytes", r.bytes},
+                           {"gpu_ns", r.gpuNs},
+                           {"wall_ns", r.wallNs},
+                           {"ref_ns", r.refNs},
+                           {"ref_over_gpu", ratio},
+                           {"peer", r.peerName},
+                           {"peer_ns", r.peerNs},
+                           {"gbps", r.gbps()},
+                           {"fraction_of_copy", ofCopy},
+                           {"verify", r.verdict}});
     }
-    std::printf("ref/gpu > 1: the GPU path is faster. 'of copy': achieved GB/s over the copy kernel's on this device.\n");
+    std::printf(
+        "ref/gpu > 1: the GPU path is faster. 'of copy': achieved GB/s over the copy kernel's on this device.\n");
 
     if (opt.filter.empty() || std::string("project_vote").find(opt.filter) != std::string::npos) {
-      if (votePoints.size() != voteViews.size()) throw std::invalid_argument("--vote-points and --vote-views need the same count");
+      if (votePoints.size() != voteViews.size())
+        throw std::invalid_argument("--vote-points and --vote-views need the same count");
       std::vector<std::pair<std::size_t, std::size_t>> sizes;
       for (std::size_t i = 0; i < votePoints.size(); ++i) sizes.push_back({votePoints[i], voteViews[i]});
       std::vector<bench::VoteRow> vrows;
@@ -87,9 +101,11 @@ int main(int argc, char** argv) {
         auto r = bench::runVoteBench(ctx, {sizes[i]}, voteRefAll || i < 2);
         vrows.push_back(r[0]);
       }
-      std::printf("\nproject_vote (untracked points, depth test; masks 1920x1080, depth 480x270; batches as large as one binding allows, up to 64 views)\n");
-      std::printf("%10s %7s %8s %11s %11s %11s %8s %14s %16s %8s  %s\n", "points", "views", "batches", "gpu ms", "wall ms", "ref ms",
-                  "ref/gpu", "points/s (gpu)", "samples/s (gpu)", "of copy", "verify");
+      std::printf(
+          "\nproject_vote (untracked points, depth test; masks 1920x1080, depth 480x270; batches as large as one "
+          "binding allows, up to 64 views)\n");
+      std::printf("%10s %7s %8s %11s %11s %11s %8s %14s %16s %8s  %s\n", "points", "views", "batches", "gpu ms",
+                  "wall ms", "ref ms", "ref/gpu", "points/s (gpu)", "samples/s (gpu)", "of copy", "verify");
       nlohmann::json vj = nlohmann::json::array();
       for (const auto& r : vrows) {
         const double samples = double(r.points) * r.views;
@@ -103,11 +119,18 @@ int main(int argc, char** argv) {
         const double gbps = samples * 8 / (r.gpuMs * 1e6);
         char of[16] = "-";
         if (roof > 0) std::snprintf(of, sizeof of, "%.1f%%", 100 * gbps / roof);
-        std::printf("%10zu %7zu %8d %11.1f %11.1f %11s %8s %14.3g %16.3g %8s  %s\n", r.points, r.views, r.batches, r.gpuMs, r.wallMs, ref, ratio,
-                    r.points / (r.gpuMs / 1e3), samples / (r.gpuMs / 1e3), of, r.refMs > 0 ? (r.verified ? "ok" : "MISMATCH") : "-");
+        std::printf("%10zu %7zu %8d %11.1f %11.1f %11s %8s %14.3g %16.3g %8s  %s\n", r.points, r.views, r.batches,
+                    r.gpuMs, r.wallMs, ref, ratio, r.points / (r.gpuMs / 1e3), samples / (r.gpuMs / 1e3), of,
+                    r.refMs > 0 ? (r.verified ? "ok" : "MISMATCH") : "-");
         bad += r.refMs > 0 && !r.verified;
-        vj.push_back({{"points", r.points}, {"views", r.views}, {"batches", r.batches}, {"gpu_ms", r.gpuMs}, {"wall_ms", r.wallMs},
-                      {"ref_ms", r.refMs}, {"verified", r.verified}, {"view_samples_per_s", samples / (r.gpuMs / 1e3)}});
+        vj.push_back({{"points", r.points},
+                      {"views", r.views},
+                      {"batches", r.batches},
+                      {"gpu_ms", r.gpuMs},
+                      {"wall_ms", r.wallMs},
+                      {"ref_ms", r.refMs},
+                      {"verified", r.verified},
+                      {"view_samples_per_s", samples / (r.gpuMs / 1e3)}});
       }
       j["project_vote"] = vj;
     }
@@ -115,8 +138,8 @@ int main(int argc, char** argv) {
     if (opt.filter.empty() || std::string("cluster").find(opt.filter) != std::string::npos) {
       const auto crows = bench::runClusterBench(clusterSizes);
       std::printf("\nclustering (CPU): eps 3 mm, minPts 5, crack-like points; peak = max RSS above the run's start\n");
-      std::printf("%10s %12s %9s %12s %9s %10s %12s %9s %8s %9s\n", "points", "dbscan ms", "peak MB", "full ms", "peak MB",
-                  "clusters", "peer ms", "peak MB", "peer/us", "agree");
+      std::printf("%10s %12s %9s %12s %9s %10s %12s %9s %8s %9s\n", "points", "dbscan ms", "peak MB", "full ms",
+                  "peak MB", "clusters", "peer ms", "peak MB", "peer/us", "agree");
       nlohmann::json cj = nlohmann::json::array();
       for (std::size_t i = 0; i < crows.size(); ++i) {
         const auto& r = crows[i];
@@ -126,18 +149,30 @@ int main(int argc, char** argv) {
           std::snprintf(peerMb, sizeof peerMb, "%.1f", r.peerPeakMb);
           std::snprintf(ratio, sizeof ratio, "%.2f", r.peerMs / r.dbscanMs);
         }
-        std::printf("%10zu %12.1f %9.1f %12.1f %9.1f %10d %12s %9s %8s %8.2f%%\n", r.points, r.dbscanMs, r.dbscanPeakMb, r.fullMs,
-                    r.fullPeakMb, r.clusters, peerMs, peerMb, ratio, 100 * r.agreement);
-        nlohmann::json row = {{"points", r.points}, {"eps", r.eps}, {"dbscan_ms", r.dbscanMs}, {"dbscan_peak_mb", r.dbscanPeakMb},
-                              {"full_ms", r.fullMs}, {"full_peak_mb", r.fullPeakMb}, {"clusters", r.clusters},
-                              {"instances", r.instances}, {"peer", r.peer}, {"peer_ms", r.peerMs},
-                              {"peer_peak_mb", r.peerPeakMb}, {"peer_clusters", r.peerClusters}, {"agreement", r.agreement}};
-        if (i > 0) row["growth_exponent"] = std::log(r.dbscanMs / crows[i - 1].dbscanMs) / std::log(double(r.points) / crows[i - 1].points);
+        std::printf("%10zu %12.1f %9.1f %12.1f %9.1f %10d %12s %9s %8s %8.2f%%\n", r.points, r.dbscanMs, r.dbscanPeakMb,
+                    r.fullMs, r.fullPeakMb, r.clusters, peerMs, peerMb, ratio, 100 * r.agreement);
+        nlohmann::json row = {{"points", r.points},
+                              {"eps", r.eps},
+                              {"dbscan_ms", r.dbscanMs},
+                              {"dbscan_peak_mb", r.dbscanPeakMb},
+                              {"full_ms", r.fullMs},
+                              {"full_peak_mb", r.fullPeakMb},
+                              {"clusters", r.clusters},
+                              {"instances", r.instances},
+                              {"peer", r.peer},
+                              {"peer_ms", r.peerMs},
+                              {"peer_peak_mb", r.peerPeakMb},
+                              {"peer_clusters", r.peerClusters},
+                              {"agreement", r.agreement}};
+        if (i > 0)
+          row["growth_exponent"] =
+              std::log(r.dbscanMs / crows[i - 1].dbscanMs) / std::log(double(r.points) / crows[i - 1].points);
         cj.push_back(row);
       }
       if (crows.size() > 1)
         std::printf("dbscan time grows as n^%.2f from %zu to %zu points\n",
-                    std::log(crows.back().dbscanMs / crows.front().dbscanMs) / std::log(double(crows.back().points) / crows.front().points),
+                    std::log(crows.back().dbscanMs / crows.front().dbscanMs) /
+                        std::log(double(crows.back().points) / crows.front().points),
                     crows.front().points, crows.back().points);
       j["cluster"] = cj;
     }

@@ -40,7 +40,8 @@ Buffer::Buffer(Context& ctx, VkDeviceSize bytes, MemoryKind kind, std::string na
     DM_VK(vkAllocateMemory(ctx.device(), &ai, nullptr, &memory_));
     DM_VK(vkBindBufferMemory(ctx.device(), buffer_, memory_, 0));
     const bool mapDevice = kind != MemoryKind::Device || !ctx.forceStaging();
-    if (mapDevice && (ctx.memoryTypeFlags(type) & visible) == visible) DM_VK(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
+    if (mapDevice && (ctx.memoryTypeFlags(type) & visible) == visible)
+      DM_VK(vkMapMemory(ctx.device(), memory_, 0, VK_WHOLE_SIZE, 0, &mapped_));
   } catch (...) {
     release();
     throw;

@@ -1,6 +1,7 @@
 #include "context.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -9,8 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "error.h"
 
@@ -35,11 +34,16 @@ std::string envString(const char* name) {
 
 DeviceKind kindOf(VkPhysicalDeviceType t) {
   switch (t) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return DeviceKind::Discrete;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return DeviceKind::Integrated;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return DeviceKind::Virtual;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return DeviceKind::Cpu;
-    default: return DeviceKind::Other;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return DeviceKind::Discrete;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return DeviceKind::Integrated;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return DeviceKind::Virtual;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return DeviceKind::Cpu;
+    default:
+      return DeviceKind::Other;
   }
 }
 
@@ -136,8 +140,9 @@ VkInstance makeInstance(bool validation) {
     vkEnumerateInstanceLayerProperties(&n, nullptr);
     std::vector<VkLayerProperties> available(n);
     vkEnumerateInstanceLayerProperties(&n, available.data());
-    const bool found = std::any_of(available.begin(), available.end(),
-                                   [](const VkLayerProperties& p) { return std::strcmp(p.layerName, kValidationLayer) == 0; });
+    const bool found = std::any_of(available.begin(), available.end(), [](const VkLayerProperties& p) {
+      return std::strcmp(p.layerName, kValidationLayer) == 0;
+    });
     if (!found)
       throw EngineError(std::string("validation was asked for but ") + kValidationLayer +
                         " is not installed (Debian package vulkan-validationlayers)");
@@ -154,8 +159,9 @@ VkInstance makeInstance(bool validation) {
   VkInstance instance = VK_NULL_HANDLE;
   const VkResult r = vkCreateInstance(&ci, nullptr, &instance);
   if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
-    throw EngineError("no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER); install "
-                      "mesa-vulkan-drivers for lavapipe, or use --device ref");
+    throw EngineError(
+        "no Vulkan driver is installed (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER); install "
+        "mesa-vulkan-drivers for lavapipe, or use --device ref");
   DM_VK(r);
   return instance;
 }

@@ -23,17 +23,17 @@ namespace dm::engine {
 
 struct DeviceLimits {
   std::uint32_t subgroupSize = 0;
-  std::uint32_t maxSharedMemoryBytes = 0;        // maxComputeSharedMemorySize
-  std::uint64_t maxStorageBufferRange = 0;       // bytes one storage binding may span (after any override)
-  std::uint64_t deviceStorageBufferRange = 0;    // what the device itself reports
+  std::uint32_t maxSharedMemoryBytes = 0;      // maxComputeSharedMemorySize
+  std::uint64_t maxStorageBufferRange = 0;     // bytes one storage binding may span (after any override)
+  std::uint64_t deviceStorageBufferRange = 0;  // what the device itself reports
   std::uint64_t minStorageBufferOffsetAlignment = 0;
   std::array<std::uint32_t, 3> maxWorkGroupCount{};
   std::array<std::uint32_t, 3> maxWorkGroupSize{};
   std::uint32_t maxWorkGroupInvocations = 0;
   std::uint32_t maxPushConstantsSize = 0;
-  double timestampPeriodNs = 0;                  // nanoseconds per timestamp tick
-  std::uint32_t timestampValidBits = 0;          // of the compute queue; 0 = no timestamps
-  std::uint64_t deviceLocalBytes = 0;            // largest device-local heap
+  double timestampPeriodNs = 0;          // nanoseconds per timestamp tick
+  std::uint32_t timestampValidBits = 0;  // of the compute queue; 0 = no timestamps
+  std::uint64_t deviceLocalBytes = 0;    // largest device-local heap
 };
 
 struct DeviceInfo {
@@ -60,13 +60,13 @@ enum class MessageSeverity { Info, Warning, Error };
 using ValidationSink = std::function<void(MessageSeverity, const std::string&)>;
 
 struct ContextOptions {
-  std::string device;                       // empty: DEFECTMAP_DEVICE, else "auto"
-  std::optional<bool> validation;           // empty: DEFECTMAP_VALIDATION
-  std::optional<std::string> cacheDir;      // empty: see DEFECTMAP_CACHE_DIR; "" disables the cache
-  std::uint64_t maxBindingBytes = 0;        // 0: DEFECTMAP_MAX_BINDING_BYTES, else the device's range
-  std::uint32_t maxGroupsX = 0;             // 0: the device's maxComputeWorkGroupCount[0] (tests lower it)
-  bool forceStaging = false;                // also DEFECTMAP_FORCE_STAGING=1: never map device-local memory,
-                                            // as on a discrete GPU without resizable BAR
+  std::string device;                   // empty: DEFECTMAP_DEVICE, else "auto"
+  std::optional<bool> validation;       // empty: DEFECTMAP_VALIDATION
+  std::optional<std::string> cacheDir;  // empty: see DEFECTMAP_CACHE_DIR; "" disables the cache
+  std::uint64_t maxBindingBytes = 0;    // 0: DEFECTMAP_MAX_BINDING_BYTES, else the device's range
+  std::uint32_t maxGroupsX = 0;         // 0: the device's maxComputeWorkGroupCount[0] (tests lower it)
+  bool forceStaging = false;            // also DEFECTMAP_FORCE_STAGING=1: never map device-local memory,
+                                        // as on a discrete GPU without resizable BAR
 };
 
 class Context {

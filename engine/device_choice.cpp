@@ -8,11 +8,16 @@ namespace dm::engine {
 
 const char* deviceKindName(DeviceKind k) {
   switch (k) {
-    case DeviceKind::Discrete: return "discrete GPU";
-    case DeviceKind::Integrated: return "integrated GPU";
-    case DeviceKind::Virtual: return "virtual GPU";
-    case DeviceKind::Cpu: return "CPU";
-    case DeviceKind::Other: return "other";
+    case DeviceKind::Discrete:
+      return "discrete GPU";
+    case DeviceKind::Integrated:
+      return "integrated GPU";
+    case DeviceKind::Virtual:
+      return "virtual GPU";
+    case DeviceKind::Cpu:
+      return "CPU";
+    case DeviceKind::Other:
+      return "other";
   }
   return "other";
 }
@@ -21,11 +26,16 @@ namespace {
 
 int rank(DeviceKind k) {
   switch (k) {
-    case DeviceKind::Discrete: return 0;
-    case DeviceKind::Integrated: return 1;
-    case DeviceKind::Virtual: return 2;
-    case DeviceKind::Cpu: return 3;
-    case DeviceKind::Other: return 4;
+    case DeviceKind::Discrete:
+      return 0;
+    case DeviceKind::Integrated:
+      return 1;
+    case DeviceKind::Virtual:
+      return 2;
+    case DeviceKind::Cpu:
+      return 3;
+    case DeviceKind::Other:
+      return 4;
   }
   return 4;
 }
@@ -74,8 +84,7 @@ DeviceChoice chooseDevice(const std::vector<DeviceCandidate>& devices, const std
   } else {
     std::size_t n = 0;
     auto [ptr, ec] = std::from_chars(spec.data(), spec.data() + spec.size(), n);
-    if (ec != std::errc() || ptr != spec.data() + spec.size())
-      fail("expected auto, gpu, lavapipe or a device index");
+    if (ec != std::errc() || ptr != spec.data() + spec.size()) fail("expected auto, gpu, lavapipe or a device index");
     if (n >= devices.size()) fail("index out of range");
     if (!devices[n].usable) fail("device is unusable: " + devices[n].unusableReason);
     idx = n;

@@ -36,9 +36,8 @@ const char* resultName(VkResult r) {
 }
 
 VulkanError::VulkanError(VkResult result, const char* call, const char* file, int line)
-    : EngineError(std::string(resultName(result)) + " (" + std::to_string(static_cast<int>(result)) +
-                  ") from " + call + " at " + std::filesystem::path(file).filename().string() + ":" +
-                  std::to_string(line)),
+    : EngineError(std::string(resultName(result)) + " (" + std::to_string(static_cast<int>(result)) + ") from " + call +
+                  " at " + std::filesystem::path(file).filename().string() + ":" + std::to_string(line)),
       result_(result) {}
 
 }  // namespace dm::engine

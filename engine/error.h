@@ -27,9 +27,8 @@ const char* resultName(VkResult r);
 }  // namespace dm::engine
 
 // Wraps a Vulkan call that returns VkResult; throws VulkanError on anything but VK_SUCCESS.
-#define DM_VK(call)                                                             \
-  do {                                                                          \
-    VkResult dm_vk_result_ = (call);                                            \
-    if (dm_vk_result_ != VK_SUCCESS)                                            \
-      throw ::dm::engine::VulkanError(dm_vk_result_, #call, __FILE__, __LINE__); \
+#define DM_VK(call)                                                                                             \
+  do {                                                                                                          \
+    VkResult dm_vk_result_ = (call);                                                                            \
+    if (dm_vk_result_ != VK_SUCCESS) throw ::dm::engine::VulkanError(dm_vk_result_, #call, __FILE__, __LINE__); \
   } while (0)

@@ -45,7 +45,8 @@ std::vector<Chunk> chunks(std::uint64_t elements, std::uint64_t maxElementBytes,
 }  // namespace dm::engine
 
 namespace dm::engine {
-std::uint32_t pickLocalSize(const DeviceLimits& limits, std::uint32_t preferred, std::uint32_t sharedBytesPerInvocation) {
+std::uint32_t pickLocalSize(const DeviceLimits& limits, std::uint32_t preferred,
+                            std::uint32_t sharedBytesPerInvocation) {
   std::uint32_t n = preferred;
   while (n > 1 && (n > limits.maxWorkGroupInvocations || n > limits.maxWorkGroupSize[0] ||
                    static_cast<std::uint64_t>(n) * sharedBytesPerInvocation > limits.maxSharedMemoryBytes))

@@ -35,5 +35,6 @@ std::uint64_t lcm64(std::uint64_t a, std::uint64_t b);
 namespace dm::engine {
 // The work-group size for a kernel: `preferred` (a power of two), halved until it fits the device's
 // invocation and size limits and `sharedBytesPerInvocation * size` fits its shared memory.
-std::uint32_t pickLocalSize(const DeviceLimits& limits, std::uint32_t preferred, std::uint32_t sharedBytesPerInvocation);
+std::uint32_t pickLocalSize(const DeviceLimits& limits, std::uint32_t preferred,
+                            std::uint32_t sharedBytesPerInvocation);
 }  // namespace dm::engine

@@ -123,8 +123,8 @@ void Recorder::dispatchRaw(const Pipeline& p, std::span<const Binding> bindings,
     throw EngineError(who + "dispatch with " + std::to_string(bindings.size()) + " bindings, the pipeline declares " +
                       std::to_string(p.bindingCount()));
   if (pushBytes != p.pushBytes())
-    throw EngineError(who + "dispatch with " + std::to_string(pushBytes) + " bytes of parameters, the pipeline declares " +
-                      std::to_string(p.pushBytes()));
+    throw EngineError(who + "dispatch with " + std::to_string(pushBytes) +
+                      " bytes of parameters, the pipeline declares " + std::to_string(p.pushBytes()));
   if (bindings.size() > 8) throw EngineError(who + "more than 8 bindings");
   const DeviceLimits& lim = ctx_.limits();
   std::vector<VkDescriptorBufferInfo> infos(bindings.size());
@@ -163,7 +163,8 @@ void Recorder::dispatchRaw(const Pipeline& p, std::span<const Binding> bindings,
   vkUpdateDescriptorSets(ctx_.device(), static_cast<std::uint32_t>(writes.size()), writes.data(), 0, nullptr);
   vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, p.handle());
   vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout(), 0, 1, &set, 0, nullptr);
-  if (pushBytes) vkCmdPushConstants(cmd_, p.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(pushBytes), push);
+  if (pushBytes)
+    vkCmdPushConstants(cmd_, p.layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0, static_cast<std::uint32_t>(pushBytes), push);
   const bool time = queryPool_ && queriesUsed_ + 2 <= kMaxQueries;
   if (time) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queryPool_, queriesUsed_);
   vkCmdDispatch(cmd_, grid.x, grid.y, 1);
@@ -178,7 +179,8 @@ void Recorder::copy(const Buffer& src, const Buffer& dst, VkDeviceSize bytes, Vk
                     VkDeviceSize dstOffset) {
   requireOpen("copy");
   if (srcOffset + bytes > src.size() || dstOffset + bytes > dst.size())
-    throw EngineError("copy of " + std::to_string(bytes) + " bytes overruns '" + src.name() + "' or '" + dst.name() + "'");
+    throw EngineError("copy of " + std::to_string(bytes) + " bytes overruns '" + src.name() + "' or '" + dst.name() +
+                      "'");
   if (bytes == 0) return;
   Barrier b;
   track(src.handle(), VK_PIPELINE_STAGE_TRANSFER_BIT, true, false, b);
@@ -219,7 +221,8 @@ void Recorder::submitAndWait() {
   if (queryPool_ && queriesUsed_) {
     std::vector<std::uint64_t> ticks(queriesUsed_);
     DM_VK(vkGetQueryPoolResults(ctx_.device(), queryPool_, 0, queriesUsed_, ticks.size() * sizeof(std::uint64_t),
-                                ticks.data(), sizeof(std::uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+                                ticks.data(), sizeof(std::uint64_t),
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
     const std::uint32_t bits = ctx_.limits().timestampValidBits;
     const std::uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
     for (std::uint32_t i = 0; i < queriesUsed_ / 2; ++i) {

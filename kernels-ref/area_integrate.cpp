@@ -30,7 +30,8 @@ void checkAreaImage(const AreaImage& im) {
 
 AreaResult areaIntegrate(const AreaImage& im, const AreaQuery& q) {
   checkAreaImage(im);
-  if (q.useLabel && im.labels.empty()) throw std::invalid_argument("area_integrate: a label was asked for but no label raster given");
+  if (q.useLabel && im.labels.empty())
+    throw std::invalid_argument("area_integrate: a label was asked for but no label raster given");
   AreaResult r;
   for (std::uint32_t y = 0; y < im.height; ++y) {
     for (std::uint32_t x = 0; x < im.width; ++x) {

@@ -1,13 +1,13 @@
 #include "depth_warp.h"
 
-#include "project_float.h"
-
 #include <algorithm>
 #include <array>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+
+#include "project_float.h"
 
 namespace dm::ref {
 
@@ -52,14 +52,16 @@ bool setup(const DepthRasterParams& p, std::span<const vec4> verts, std::uint32_
     if (v0.w == 0.0f || v1.w == 0.0f || v2.w == 0.0f) return false;
     const float zmin = std::min(v0.z, std::min(v1.z, v2.z)), zmax = std::max(v0.z, std::max(v1.z, v2.z));
     if (zmax - zmin > p.edge_abs_mm + p.edge_rel * zmin) return false;
-    const float far = std::max({std::abs(v0.x), std::abs(v0.y), std::abs(v1.x), std::abs(v1.y), std::abs(v2.x), std::abs(v2.y)});
+    const float far =
+        std::max({std::abs(v0.x), std::abs(v0.y), std::abs(v1.x), std::abs(v1.y), std::abs(v2.x), std::abs(v2.y)});
     if (far > DW_MAX_COORD) return false;
     tri.key = floatBits(zmin);
   }
   I2 a = snap(v0), b = snap(v1), c = snap(v2);
   tri.lo = {std::min({a.x, b.x, c.x}), std::min({a.y, b.y, c.y})};
   tri.hi = {std::max({a.x, b.x, c.x}), std::max({a.y, b.y, c.y})};
-  if ((tri.hi.x - tri.lo.x > DW_MAX_TRIANGLE_PX * DW_SUBPIXEL || tri.hi.y - tri.lo.y > DW_MAX_TRIANGLE_PX * DW_SUBPIXEL))
+  if ((tri.hi.x - tri.lo.x > DW_MAX_TRIANGLE_PX * DW_SUBPIXEL ||
+       tri.hi.y - tri.lo.y > DW_MAX_TRIANGLE_PX * DW_SUBPIXEL))
     return false;
   a = {a.x - tri.lo.x, a.y - tri.lo.y};
   b = {b.x - tri.lo.x, b.y - tri.lo.y};
@@ -75,7 +77,8 @@ bool setup(const DepthRasterParams& p, std::span<const vec4> verts, std::uint32_
 
 }  // namespace
 
-std::vector<vec4> depthProject(const DepthProjectParams& p, std::span<const std::uint16_t> depth, std::span<const vec2> rays) {
+std::vector<vec4> depthProject(const DepthProjectParams& p, std::span<const std::uint16_t> depth,
+                               std::span<const vec2> rays) {
   const std::size_t n = static_cast<std::size_t>(p.depth_width) * p.depth_height;
   if (depth.size() != n || rays.size() != n)
     throw std::invalid_argument("depth_warp: depth has " + std::to_string(depth.size()) + " and rays " +
@@ -124,8 +127,10 @@ DepthRasterResult depthRaster(const DepthRasterParams& p, std::span<const vec4> 
               !covers(edge(tri.a, tri.b, q), tri.a, tri.b))
             continue;
           const std::size_t px = static_cast<std::size_t>(y) * p.out_width + x;
-          if (pass == 1) keys[px] = std::min(keys[px], tri.key);
-          else if (keys[px] == tri.key) r.winner[px] = std::min(r.winner[px], t);
+          if (pass == 1)
+            keys[px] = std::min(keys[px], tri.key);
+          else if (keys[px] == tri.key)
+            r.winner[px] = std::min(r.winner[px], t);
         }
     }
   }

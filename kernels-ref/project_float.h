@@ -5,8 +5,8 @@
 
 namespace dm::ref {
 
-inline void projectFloat(const iface::vec4& intr, const iface::vec4& d0, const iface::vec4& d1, float qx, float qy, float qz,
-                         float& u, float& v) {
+inline void projectFloat(const iface::vec4& intr, const iface::vec4& d0, const iface::vec4& d1, float qx, float qy,
+                         float qz, float& u, float& v) {
   const float x = qx / qz, y = qy / qz;
   const float r2 = x * x + y * y;
   const float radial = (1.0f + r2 * (d0.x + r2 * (d0.y + r2 * d1.x))) / (1.0f + r2 * (d1.y + r2 * (d1.z + r2 * d1.w)));

@@ -1,11 +1,11 @@
 #include "project_vote.h"
 
-#include "project_float.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "project_float.h"
 
 namespace dm::ref {
 
@@ -19,17 +19,18 @@ int lookup(float c, std::uint32_t full, std::uint32_t size) {
 }
 }  // namespace
 
-void projectVote(std::span<const vec4> points, std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> trackViews,
-                 std::span<const ViewRecord> views, std::span<const std::uint32_t> masks, std::span<const float> depths,
-                 std::span<std::uint32_t> counts) {
+void projectVote(std::span<const vec4> points, std::span<const std::uint32_t> offsets,
+                 std::span<const std::uint32_t> trackViews, std::span<const ViewRecord> views,
+                 std::span<const std::uint32_t> masks, std::span<const float> depths, std::span<std::uint32_t> counts) {
   const std::size_t n = points.size();
   if (offsets.size() != n + 1 || counts.size() != n * PV_COUNTS || (n > 0 && offsets[n] > trackViews.size()))
-    throw std::invalid_argument("project_vote: " + std::to_string(n) + " points need " + std::to_string(n + 1) + " track offsets and " +
-                                std::to_string(n * PV_COUNTS) + " counts");
+    throw std::invalid_argument("project_vote: " + std::to_string(n) + " points need " + std::to_string(n + 1) +
+                                " track offsets and " + std::to_string(n * PV_COUNTS) + " counts");
   for (const ViewRecord& v : views) {
     if ((v.mask_offset * 2ull + std::uint64_t(v.mask_width) * v.mask_height + 1) / 2 > masks.size() ||
         (v.depth_width > 0 && v.depth_offset + std::uint64_t(v.depth_width) * v.depth_height > depths.size()))
-      throw std::invalid_argument("project_vote: view " + std::to_string(v.global_index) + " overruns the mask or depth data");
+      throw std::invalid_argument("project_vote: view " + std::to_string(v.global_index) +
+                                  " overruns the mask or depth data");
   }
   for (std::size_t i = 0; i < n; ++i) {
     const vec4 x = points[i];

@@ -2,7 +2,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -13,8 +12,8 @@ namespace dm::ref {
 ScaleMaps scaleMap(const iface::ScaleMapParams& p, std::span<const float> depth, std::span<const iface::vec2> rays) {
   const std::size_t n = static_cast<std::size_t>(p.width) * p.height;
   if (depth.size() != n || rays.size() != n)
-    throw std::invalid_argument("scale_map: depth has " + std::to_string(depth.size()) + " and rays " + std::to_string(rays.size()) +
-                                " values, expected " + std::to_string(n));
+    throw std::invalid_argument("scale_map: depth has " + std::to_string(depth.size()) + " and rays " +
+                                std::to_string(rays.size()) + " values, expected " + std::to_string(n));
   const float nan = std::numeric_limits<float>::quiet_NaN();
   ScaleMaps m{std::vector<float>(n, nan), std::vector<float>(n, nan), std::vector<float>(n, nan)};
   const int W = static_cast<int>(p.width), H = static_cast<int>(p.height);
@@ -31,10 +30,14 @@ ScaleMaps scaleMap(const iface::ScaleMapParams& p, std::span<const float> depth,
   auto derivative = [&](int x, int y, int sx, int sy, float d, Eigen::Vector3d& dp) {
     const bool fwd = usable(x + sx, y + sy, d), back = usable(x - sx, y - sy, d);
     const double k = std::max(std::abs(sx), std::abs(sy));
-    if (fwd && back) dp = (point(x + sx, y + sy) - point(x - sx, y - sy)) / (2 * k);
-    else if (fwd) dp = (point(x + sx, y + sy) - point(x, y)) / k;
-    else if (back) dp = (point(x, y) - point(x - sx, y - sy)) / k;
-    else return false;
+    if (fwd && back)
+      dp = (point(x + sx, y + sy) - point(x - sx, y - sy)) / (2 * k);
+    else if (fwd)
+      dp = (point(x + sx, y + sy) - point(x, y)) / k;
+    else if (back)
+      dp = (point(x, y) - point(x - sx, y - sy)) / k;
+    else
+      return false;
     return true;
   };
   for (int y = 0; y < H; ++y)

@@ -1,19 +1,18 @@
 // area_integrate: GPU (inputs resident on the device) vs the reference twin vs OpenCV doing the same job
 // (mask from the class bits, finite test, masked sum, count and bounding rectangle).
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "support/random_image.h"
 #include "cases.h"
 #include "engine/buffer.h"
 #include "engine/context.h"
 #include "engine/kernels/area_integrate.h"
 #include "kernels-ref/area_integrate.h"
+#include "support/random_image.h"
 
 namespace dm::bench {
 
@@ -21,7 +20,6 @@ namespace {
 
 using iface::AreaQuery;
 using iface::AreaResult;
-
 
 AreaResult opencvArea(const cv::Mat& map, const cv::Mat& raster, std::uint16_t classMask) {
   cv::Mat bits, region, finite, valid;
@@ -93,9 +91,7 @@ std::vector<Case> areaIntegrateCases(engine::Context& ctx) {
       t.gpuNs = s->kernel->lastGpuNs();
       return t;
     };
-    c.reference = [s, q, w, h] {
-      return timeNs([&] { ref::areaIntegrate({w, h, s->im.map, s->im.raster, {}}, q); });
-    };
+    c.reference = [s, q, w, h] { return timeNs([&] { ref::areaIntegrate({w, h, s->im.map, s->im.raster, {}}, q); }); };
     c.peerName = "opencv";
     c.peer = [s, q] { return timeNs([&] { opencvArea(s->cvMap, s->cvRaster, q.classMask); }); };
     out.push_back(std::move(c));

@@ -99,7 +99,8 @@ Measured inChild(F&& f, std::size_t n) {
     }
     return true;
   };
-  m.ok = readAll(&m.ms, sizeof m.ms) && readAll(&m.peakMb, sizeof m.peakMb) && readAll(m.labels.data(), n * sizeof(int));
+  m.ok =
+      readAll(&m.ms, sizeof m.ms) && readAll(&m.peakMb, sizeof m.peakMb) && readAll(m.labels.data(), n * sizeof(int));
   close(fd[0]);
   int status = 0;
   waitpid(pid, &status, 0);

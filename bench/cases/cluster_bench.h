@@ -12,10 +12,10 @@ struct ClusterRow {
   double dbscanMs = 0, dbscanPeakMb = 0;  // our DBSCAN stage alone
   double fullMs = 0, fullPeakMb = 0;      // DBSCAN + direction split + remerge (all points as cracks)
   int clusters = 0, instances = 0;
-  std::string peer;                       // "open3d" when built with it
+  std::string peer;  // "open3d" when built with it
   double peerMs = 0, peerPeakMb = 0;
   int peerClusters = 0;
-  double agreement = 0;                   // fraction of points labelled alike, cluster for cluster
+  double agreement = 0;  // fraction of points labelled alike, cluster for cluster
 };
 
 std::vector<ClusterRow> runClusterBench(const std::vector<std::size_t>& sizes);

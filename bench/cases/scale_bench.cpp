@@ -40,7 +40,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
         const auto r = s->sensor.depth.unproject(Eigen::Vector2d(u, v));
         double z = r ? 650.0 / (1.0 + 0.36 * r->x()) : 0;
         if (u > 300 && u < 380) z -= 300;
-        s->depth[static_cast<std::size_t>(v) * 512 + u] = static_cast<std::uint16_t>(z > 0 && z < 3000 ? std::lround(z) : 0);
+        s->depth[static_cast<std::size_t>(v) * 512 + u] =
+            static_cast<std::uint16_t>(z > 0 && z < 3000 ? std::lround(z) : 0);
       }
     s->depthRays = scale::rayMap(s->sensor.depth);
     s->rgbRays = scale::rayMap(s->sensor.rgb);
@@ -48,8 +49,13 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
     s->rgbRaysGpu = engine::deviceBufferFrom<iface::vec2>(ctx, s->rgbRays, "bench-rgb-rays");
     s->pp = scale::projectParams(s->sensor.depth, s->sensor.rgb, s->sensor.depthToRgb, 1.0);
     const float edgeRel = static_cast<float>(std::sqrt(2.0) * std::tan(80.0 * M_PI / 180) / s->sensor.depth.fx);
-    s->sp = {static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), static_cast<float>(s->sensor.rgb.fx),
-             static_cast<float>(s->sensor.rgb.fy), 10, edgeRel, 0,
+    s->sp = {static_cast<std::uint32_t>(w),
+             static_cast<std::uint32_t>(h),
+             static_cast<float>(s->sensor.rgb.fx),
+             static_cast<float>(s->sensor.rgb.fy),
+             10,
+             edgeRel,
+             0,
              static_cast<std::uint32_t>(std::round(s->sensor.rgb.fx / s->sensor.depth.fx))};
     s->warp = std::make_unique<engine::DepthWarp>(ctx);
     s->map = std::make_unique<engine::ScaleMap>(ctx);
@@ -64,7 +70,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
       s->warp->run(s->depth, s->depthRaysGpu, s->pp, 10, edgeRel);
       std::vector<iface::vec4> gv(s->depth.size());
       engine::download(ctx, s->warp->vertices(), gv.data(), gv.size() * sizeof(iface::vec4));
-      const auto rr = ref::depthRaster({s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0}, gv);
+      const auto rr = ref::depthRaster(
+          {s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0}, gv);
       std::vector<std::uint32_t> gw(pixels);
       std::vector<float> gd(pixels);
       engine::download(ctx, s->warp->winners(), gw.data(), pixels * 4);
@@ -84,7 +91,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
     warp.reference = [s, edgeRel] {
       return timeNs([&] {
         const auto v = ref::depthProject(s->pp, s->depth, s->depthRays);
-        ref::depthRaster({s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0}, v);
+        ref::depthRaster({s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0},
+                         v);
       });
     };
     out.push_back(std::move(warp));
@@ -99,7 +107,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
       std::vector<float> area(pixels);
       engine::download(ctx, s->map->area(), area.data(), pixels * 4);
       for (std::size_t i = 0; i < pixels; ++i)
-        if (std::isnan(area[i]) != std::isnan(r.area[i]) || (!std::isnan(r.area[i]) && std::abs(area[i] - r.area[i]) > 1e-4f * r.area[i]))
+        if (std::isnan(area[i]) != std::isnan(r.area[i]) ||
+            (!std::isnan(r.area[i]) && std::abs(area[i] - r.area[i]) > 1e-4f * r.area[i]))
           return std::string("area differs");
       return std::string();
     };

@@ -1,7 +1,7 @@
 // project_vote at scale: points on a 6 m x 2 m wall, views walking along it (1920x1080 masks with defect-like
-// blobs, aligned depth at quarter resolution), uploaded in batches of up to 64 views that fit one binding. Untracked points (frustum +
-// depth test): the heavier path. The GPU counts are compared with the reference on the first size before
-// anything is reported as verified.
+// blobs, aligned depth at quarter resolution), uploaded in batches of up to 64 views that fit one binding. Untracked
+// points (frustum + depth test): the heavier path. The GPU counts are compared with the reference on the first size
+// before anything is reported as verified.
 #include "cases/vote_bench.h"
 
 #include <algorithm>
@@ -38,7 +38,8 @@ World makeWorld(std::size_t nPoints, std::size_t nViews) {
   w.offsets.assign(nPoints + 1, 0);
   for (std::size_t k = 0; k < nViews; ++k) {
     const double x = 6000.0 * (k + 0.5) / nViews;
-    w.poses.push_back(geom::lookAt(Eigen::Vector3d(x, 1000, 600), Eigen::Vector3d(0, 0.3 * std::sin(k * 0.7), -1), Eigen::Vector3d(0, 1, 0)));
+    w.poses.push_back(geom::lookAt(Eigen::Vector3d(x, 1000, 600), Eigen::Vector3d(0, 0.3 * std::sin(k * 0.7), -1),
+                                   Eigen::Vector3d(0, 1, 0)));
   }
   return w;
 }
@@ -60,7 +61,9 @@ BatchData makeBatch(const World& w, std::size_t first, std::size_t last) {
     for (int y = 0; y < w.cam.height; ++y)
       for (int x = 0; x < w.cam.width; ++x) {
         const int cx = (x / 150) * 150 + 75, cy = (y / 150) * 150 + 75;
-        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) < 900) m[static_cast<std::size_t>(y) * w.cam.width + x] = static_cast<std::uint16_t>(1u << ((x / 150 + y / 150 + k) % 9));
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) < 900)
+          m[static_cast<std::size_t>(y) * w.cam.width + x] =
+              static_cast<std::uint16_t>(1u << ((x / 150 + y / 150 + k) % 9));
       }
     auto& d = b.depths[k - first];
     d.assign(static_cast<std::size_t>(w.depthCam.width) * w.depthCam.height, 0);
@@ -91,7 +94,8 @@ BatchData makeBatch(const World& w, std::size_t first, std::size_t last) {
 
 }  // namespace
 
-std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::pair<std::size_t, std::size_t>>& sizes, bool withRef) {
+std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::pair<std::size_t, std::size_t>>& sizes,
+                                  bool withRef) {
   std::vector<VoteRow> rows;
   const std::uint32_t dummyTrack = 0;
   for (std::size_t si = 0; si < sizes.size(); ++si) {
@@ -114,13 +118,15 @@ std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::p
       r.wallMs += timeNs([&] { gpu.addBatch(packed.records, packed.maskWords, packed.depths); }) / 1e6;
       if (withRef)
         r.refMs += timeNs([&] {
-          ref::projectVote(w.points, w.offsets, std::span<const std::uint32_t>(&dummyTrack, 1), packed.records, packed.maskWords,
-                           packed.depths, refCounts);
-        }) / 1e6;
+                     ref::projectVote(w.points, w.offsets, std::span<const std::uint32_t>(&dummyTrack, 1),
+                                      packed.records, packed.maskWords, packed.depths, refCounts);
+                   }) /
+                   1e6;
       ++r.batches;
     }
     r.gpuMs = gpu.gpuNs() / 1e6;
-    if (withRef) r.verified = gpu.counts() == refCounts;  // a wall of random points: boundary cases are measure-zero here
+    if (withRef)
+      r.verified = gpu.counts() == refCounts;  // a wall of random points: boundary cases are measure-zero here
     rows.push_back(r);
   }
   return rows;

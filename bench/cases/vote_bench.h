@@ -18,6 +18,7 @@ struct VoteRow {
 };
 
 // `withRef`: also time the reference (slow at the largest size).
-std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::pair<std::size_t, std::size_t>>& sizes, bool withRef);
+std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::pair<std::size_t, std::size_t>>& sizes,
+                                  bool withRef);
 
 }  // namespace dm::bench

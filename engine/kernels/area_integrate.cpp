@@ -18,7 +18,8 @@ namespace {
 constexpr std::uint32_t kSharedBytesPerInvocation = 4 + 4 + 4 + 16;  // s_sum, s_count, s_valid, s_box (upper bound)
 
 KernelSpec spec(std::uint32_t local) {
-  return {"area_integrate", area_integrate_spirv,
+  return {"area_integrate",
+          area_integrate_spirv,
           {Access::Read, Access::Read, Access::Read, Access::Write},
           sizeof(AreaParams),
           {{SPEC_LOCAL_SIZE_X, local}}};
@@ -31,9 +32,7 @@ AreaIntegrate::AreaIntegrate(Context& ctx)
       pipeline_(ctx, spec(local_)),
       dummy_(ctx, 16, MemoryKind::Device, "area-dummy-labels") {}
 
-double AreaIntegrate::sumTolerance() const {
-  return (AREA_ITEMS_PER_THREAD + local_) * std::ldexp(1.0, -24);
-}
+double AreaIntegrate::sumTolerance() const { return (AREA_ITEMS_PER_THREAD + local_) * std::ldexp(1.0, -24); }
 
 Buffer rasterBuffer(Context& ctx, std::span<const std::uint16_t> raster, const std::string& name) {
   const VkDeviceSize bytes = std::max<VkDeviceSize>((raster.size_bytes() + 3) / 4 * 4, 16);
@@ -59,7 +58,8 @@ AreaResult AreaIntegrate::run(const Buffer& map, const Buffer& raster, const Buf
   if (pixels == 0) return {};
   if (query.useLabel && !labels) throw EngineError("area_integrate: a label was asked for but no label buffer given");
   if (map.size() < pixels * 4 || raster.size() < (pixels * 2 + 3) / 4 * 4 || (labels && labels->size() < pixels * 4))
-    throw EngineError("area_integrate: buffers are smaller than " + std::to_string(width) + "x" + std::to_string(height));
+    throw EngineError("area_integrate: buffers are smaller than " + std::to_string(width) + "x" +
+                      std::to_string(height));
 
   const DeviceLimits& lim = ctx_.limits();
   const std::uint64_t block = static_cast<std::uint64_t>(local_) * AREA_ITEMS_PER_THREAD;
@@ -93,7 +93,9 @@ AreaResult AreaIntegrate::run(const Buffer& map, const Buffer& raster, const Buf
     const VkDeviceSize rasterRange = std::min<VkDeviceSize>((c.count * 2 + 3) / 4 * 4, raster.size() - rasterOffset);
     const Binding labelBinding = labels ? Binding{labels, c.first * 4, c.count * 4} : Binding{&dummy_};
     rec.dispatch(pipeline_,
-                 {{&map, c.first * 4, c.count * 4}, {&raster, rasterOffset, rasterRange}, labelBinding,
+                 {{&map, c.first * 4, c.count * 4},
+                  {&raster, rasterOffset, rasterRange},
+                  labelBinding,
                   {&partials_}},  // whole buffer: the shader adds partial_first (offsets need no alignment)
                  p, grid);
     partialFirst += groups;

@@ -16,11 +16,14 @@ using namespace dm::iface;
 CopyKernel::CopyKernel(Context& ctx)
     : ctx_(ctx),
       local_(pickLocalSize(ctx.limits(), COPY_LOCAL_SIZE_DEFAULT, 0)),
-      pipeline_(ctx, {"copy", copy_spirv, {Access::Read, Access::Write}, sizeof(CopyParams), {{SPEC_LOCAL_SIZE_X, local_}}}) {}
+      pipeline_(
+          ctx, {"copy", copy_spirv, {Access::Read, Access::Write}, sizeof(CopyParams), {{SPEC_LOCAL_SIZE_X, local_}}}) {
+}
 
 void CopyKernel::run(const Buffer& src, const Buffer& dst, VkDeviceSize bytes) {
   if (bytes % 16 != 0) throw EngineError("copy: " + std::to_string(bytes) + " bytes is not a whole number of vec4");
-  if (bytes > src.size() || bytes > dst.size()) throw EngineError("copy: " + std::to_string(bytes) + " bytes overrun a buffer");
+  if (bytes > src.size() || bytes > dst.size())
+    throw EngineError("copy: " + std::to_string(bytes) + " bytes overrun a buffer");
   lastGpuNs_ = 0;
   const std::uint64_t elements = bytes / 16;
   if (elements == 0) return;

@@ -15,19 +15,28 @@ using namespace dm::iface;
 DepthWarp::DepthWarp(Context& ctx)
     : ctx_(ctx),
       local_(pickLocalSize(ctx.limits(), DW_LOCAL_SIZE_DEFAULT, 0)),
-      project_(ctx, {"depth_warp_project", depth_warp_project_spirv, {Access::Read, Access::Read, Access::Write},
-                     sizeof(DepthProjectParams), {{SPEC_LOCAL_SIZE_X, local_}}}),
-      raster_(ctx, {"depth_warp_raster", depth_warp_raster_spirv, {Access::Read, Access::ReadWrite, Access::ReadWrite},
-                    sizeof(DepthRasterParams), {{SPEC_LOCAL_SIZE_X, local_}}}),
-      resolve_(ctx, {"depth_warp_resolve", depth_warp_resolve_spirv, {Access::Read, Access::Read, Access::Write},
-                     sizeof(DepthResolveParams), {{SPEC_LOCAL_SIZE_X, local_}}}) {}
+      project_(ctx, {"depth_warp_project",
+                     depth_warp_project_spirv,
+                     {Access::Read, Access::Read, Access::Write},
+                     sizeof(DepthProjectParams),
+                     {{SPEC_LOCAL_SIZE_X, local_}}}),
+      raster_(ctx, {"depth_warp_raster",
+                    depth_warp_raster_spirv,
+                    {Access::Read, Access::ReadWrite, Access::ReadWrite},
+                    sizeof(DepthRasterParams),
+                    {{SPEC_LOCAL_SIZE_X, local_}}}),
+      resolve_(ctx, {"depth_warp_resolve",
+                     depth_warp_resolve_spirv,
+                     {Access::Read, Access::Read, Access::Write},
+                     sizeof(DepthResolveParams),
+                     {{SPEC_LOCAL_SIZE_X, local_}}}) {}
 
 void DepthWarp::ensure(Buffer& b, VkDeviceSize bytes, const char* name) {
   bytes = std::max<VkDeviceSize>(bytes, 16);
   if (bytes > ctx_.limits().maxStorageBufferRange)
     throw EngineError(std::string("depth_warp: ") + name + " needs " + std::to_string(bytes) +
-                      " bytes, more than one storage binding may span (" + std::to_string(ctx_.limits().maxStorageBufferRange) +
-                      "); align to a reduced RGB scale");
+                      " bytes, more than one storage binding may span (" +
+                      std::to_string(ctx_.limits().maxStorageBufferRange) + "); align to a reduced RGB scale");
   if (!b || b.size() != bytes) b = Buffer(ctx_, bytes, MemoryKind::Device, name);
 }
 
@@ -43,16 +52,19 @@ void DepthWarp::recordRaster(Recorder& rec, const Buffer& verts, const DepthRast
     DepthRasterParams p = base;
     p.pass = pass;
     p.groups_x = tg.x;
-    rec.dispatch(raster_, {{&verts}, {&keys_}, {&winner_}}, p, tg, pass == 1 ? "depth_warp_raster_keys" : "depth_warp_raster_winners");
+    rec.dispatch(raster_, {{&verts}, {&keys_}, {&winner_}}, p, tg,
+                 pass == 1 ? "depth_warp_raster_keys" : "depth_warp_raster_winners");
   }
   const DepthResolveParams rp{base.depth_width, base.out_width, base.out_height, pg.x};
   rec.dispatch(resolve_, {{&verts}, {&winner_}, {&depthOut_}}, rp, pg);
 }
 
-void DepthWarp::run(std::span<const std::uint16_t> depth, const Buffer& rays, const DepthProjectParams& pp, float edgeAbsMm,
-                    float edgeRel) {
+void DepthWarp::run(std::span<const std::uint16_t> depth, const Buffer& rays, const DepthProjectParams& pp,
+                    float edgeAbsMm, float edgeRel) {
   const std::uint64_t n = static_cast<std::uint64_t>(pp.depth_width) * pp.depth_height;
-  if (depth.size() != n) throw EngineError("depth_warp: depth image has " + std::to_string(depth.size()) + " pixels, expected " + std::to_string(n));
+  if (depth.size() != n)
+    throw EngineError("depth_warp: depth image has " + std::to_string(depth.size()) + " pixels, expected " +
+                      std::to_string(n));
   if (rays.size() < n * sizeof(vec2)) throw EngineError("depth_warp: the ray map is smaller than the depth image");
   const std::uint64_t pixels = static_cast<std::uint64_t>(pp.out_width) * pp.out_height;
   ensure(depthIn_, (n * 2 + 3) / 4 * 4, "depth-in");
@@ -70,8 +82,8 @@ void DepthWarp::run(std::span<const std::uint16_t> depth, const Buffer& rays, co
   lastGpuNs_ = rec.gpuNs();
 }
 
-void DepthWarp::rasterize(const Buffer& vertices, std::uint32_t dw, std::uint32_t dh, std::uint32_t ow, std::uint32_t oh,
-                          float edgeAbsMm, float edgeRel) {
+void DepthWarp::rasterize(const Buffer& vertices, std::uint32_t dw, std::uint32_t dh, std::uint32_t ow,
+                          std::uint32_t oh, float edgeAbsMm, float edgeRel) {
   const std::uint64_t pixels = static_cast<std::uint64_t>(ow) * oh;
   ensure(keys_, pixels * 4, "depth-keys");
   ensure(winner_, pixels * 4, "depth-winner");

@@ -15,13 +15,19 @@ using namespace dm::iface;
 ProjectVote::ProjectVote(Context& ctx)
     : ctx_(ctx),
       local_(pickLocalSize(ctx.limits(), PV_LOCAL_SIZE_DEFAULT, 0)),
-      pipeline_(ctx, {"project_vote", project_vote_spirv,
-                      {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::ReadWrite},
-                      sizeof(ProjectVoteParams), {{SPEC_LOCAL_SIZE_X, local_}}}) {}
+      pipeline_(
+          ctx, {"project_vote",
+                project_vote_spirv,
+                {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::ReadWrite},
+                sizeof(ProjectVoteParams),
+                {{SPEC_LOCAL_SIZE_X, local_}}}) {}
 
-void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::uint32_t> offsets, std::span<const std::uint32_t> views) {
-  if (offsets.size() != points.size() + 1) throw EngineError("project_vote: track offsets must have one entry more than points");
-  if (!points.empty() && offsets.back() > views.size()) throw EngineError("project_vote: track offsets overrun the track views");
+void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::uint32_t> offsets,
+                            std::span<const std::uint32_t> views) {
+  if (offsets.size() != points.size() + 1)
+    throw EngineError("project_vote: track offsets must have one entry more than points");
+  if (!points.empty() && offsets.back() > views.size())
+    throw EngineError("project_vote: track offsets overrun the track views");
   points_ = points.size();
   pointBuf_ = deviceBufferFrom(ctx_, points, "vote-points");
   offsetBuf_ = deviceBufferFrom(ctx_, offsets, "vote-track-offsets");
@@ -33,7 +39,8 @@ void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::u
   gpuNs_ = 0;
 }
 
-void ProjectVote::addBatch(std::span<const ViewRecord> views, std::span<const std::uint32_t> masks, std::span<const float> depths) {
+void ProjectVote::addBatch(std::span<const ViewRecord> views, std::span<const std::uint32_t> masks,
+                           std::span<const float> depths) {
   if (!countBuf_) throw EngineError("project_vote: setPoints() first");
   if (views.empty() || points_ == 0) return;
   Buffer viewBuf = deviceBufferFrom(ctx_, views, "vote-views");
@@ -49,8 +56,13 @@ void ProjectVote::addBatch(std::span<const ViewRecord> views, std::span<const st
     const GroupGrid g = groupGrid((c.count + local_ - 1) / local_, lim);
     const ProjectVoteParams p{static_cast<std::uint32_t>(c.count), static_cast<std::uint32_t>(views.size()), g.x, 0};
     rec.dispatch(pipeline_,
-                 {{&pointBuf_, c.first * 16, c.count * 16}, {&offsetBuf_, c.first * 4, (c.count + 1) * 4}, {&trackBuf_}, {&viewBuf},
-                  {&maskBuf}, {&depthBuf}, {&countBuf_, c.first * 4 * PV_COUNTS, c.count * 4 * PV_COUNTS}},
+                 {{&pointBuf_, c.first * 16, c.count * 16},
+                  {&offsetBuf_, c.first * 4, (c.count + 1) * 4},
+                  {&trackBuf_},
+                  {&viewBuf},
+                  {&maskBuf},
+                  {&depthBuf},
+                  {&countBuf_, c.first * 4 * PV_COUNTS, c.count * 4 * PV_COUNTS}},
                  p, g);
   }
   rec.submitAndWait();

@@ -20,7 +20,8 @@ class ProjectVote {
   explicit ProjectVote(Context& ctx);
   void setPoints(std::span<const iface::vec4> points, std::span<const std::uint32_t> trackOffsets,
                  std::span<const std::uint32_t> trackViews);
-  void addBatch(std::span<const iface::ViewRecord> views, std::span<const std::uint32_t> maskWords, std::span<const float> depths);
+  void addBatch(std::span<const iface::ViewRecord> views, std::span<const std::uint32_t> maskWords,
+                std::span<const float> depths);
   std::vector<std::uint32_t> counts() const;  // N * PV_COUNTS
   double gpuNs() const { return gpuNs_; }     // all batches so far
 

@@ -13,14 +13,19 @@ using namespace dm::iface;
 ScaleMap::ScaleMap(Context& ctx)
     : ctx_(ctx),
       local_(pickLocalSize(ctx.limits(), SM_LOCAL_SIZE_DEFAULT, 0)),
-      pipeline_(ctx, {"scale_map", scale_map_spirv, {Access::Read, Access::Read, Access::Write, Access::Write, Access::Write},
-                      sizeof(ScaleMapParams), {{SPEC_LOCAL_SIZE_X, local_}}}) {}
+      pipeline_(ctx, {"scale_map",
+                      scale_map_spirv,
+                      {Access::Read, Access::Read, Access::Write, Access::Write, Access::Write},
+                      sizeof(ScaleMapParams),
+                      {{SPEC_LOCAL_SIZE_X, local_}}}) {}
 
 void ScaleMap::run(const Buffer& depth, const Buffer& rays, const ScaleMapParams& params) {
   const std::uint64_t n = static_cast<std::uint64_t>(params.width) * params.height;
-  if (depth.size() < n * 4 || rays.size() < n * sizeof(vec2)) throw EngineError("scale_map: buffers smaller than the image");
+  if (depth.size() < n * 4 || rays.size() < n * sizeof(vec2))
+    throw EngineError("scale_map: buffers smaller than the image");
   for (Buffer* b : {&sx_, &sy_, &area_})
-    if (!*b || b->size() != std::max<std::uint64_t>(n * 4, 16)) *b = Buffer(ctx_, std::max<std::uint64_t>(n * 4, 16), MemoryKind::Device, "scale-map");
+    if (!*b || b->size() != std::max<std::uint64_t>(n * 4, 16))
+      *b = Buffer(ctx_, std::max<std::uint64_t>(n * 4, 16), MemoryKind::Device, "scale-map");
   const GroupGrid g = groupGrid((n + local_ - 1) / local_, ctx_.limits());
   ScaleMapParams p = params;
   p.groups_x = g.x;

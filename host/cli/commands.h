@@ -2,7 +2,6 @@
 // chosen one and turns any exception into one line on stderr and exit code 1.
 #pragma once
 #include <CLI/CLI.hpp>
-
 #include <functional>
 
 namespace dm::cli {

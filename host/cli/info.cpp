@@ -23,9 +23,10 @@ void printDevice(const engine::DeviceInfo& d) {
   }
   std::printf("    subgroup size        %u\n", l.subgroupSize);
   std::printf("    shared memory        %u bytes\n", l.maxSharedMemoryBytes);
-  std::printf("    storage buffer range %llu bytes (%.0f MiB)\n", static_cast<unsigned long long>(l.deviceStorageBufferRange),
-              l.deviceStorageBufferRange / 1048576.0);
-  std::printf("    storage alignment    %llu bytes\n", static_cast<unsigned long long>(l.minStorageBufferOffsetAlignment));
+  std::printf("    storage buffer range %llu bytes (%.0f MiB)\n",
+              static_cast<unsigned long long>(l.deviceStorageBufferRange), l.deviceStorageBufferRange / 1048576.0);
+  std::printf("    storage alignment    %llu bytes\n",
+              static_cast<unsigned long long>(l.minStorageBufferOffsetAlignment));
   std::printf("    work groups          %u x %u x %u (count), %u invocations\n", l.maxWorkGroupCount[0],
               l.maxWorkGroupCount[1], l.maxWorkGroupCount[2], l.maxWorkGroupInvocations);
   std::printf("    push constants       %u bytes\n", l.maxPushConstantsSize);
@@ -41,7 +42,8 @@ void printDevice(const engine::DeviceInfo& d) {
 Handler addInfo(CLI::App& app) {
   auto* cmd = app.add_subcommand("info", "List the Vulkan devices with their limits and say which one a run would use");
   auto device = std::make_shared<std::string>("auto");
-  cmd->add_option("--device", *device, "device spec: auto, gpu, lavapipe, or an index (default: $DEFECTMAP_DEVICE or auto)");
+  cmd->add_option("--device", *device,
+                  "device spec: auto, gpu, lavapipe, or an index (default: $DEFECTMAP_DEVICE or auto)");
   return [device] {
     std::vector<engine::DeviceInfo> devices;
     try {

@@ -22,32 +22,44 @@ void parseSize(const std::string& text, const char* what, int& w, int& h) {
 }  // namespace
 
 Handler addSynth(CLI::App& app) {
-  auto* cmd = app.add_subcommand("synth", "Generate a synthetic RGB-D inspection scene with ground truth and simulated detections");
+  auto* cmd = app.add_subcommand(
+      "synth", "Generate a synthetic RGB-D inspection scene with ground truth and simulated detections");
   struct Args {
     synth::SynthOptions o;
     std::string out, rgb, depth, standoff;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--preset", a->o.preset, "abutment, diaphragm or ci (small and quick)")->capture_default_str();
-  cmd->add_option("--seed", a->o.seed, "random seed: same seed and options give byte-identical files")->capture_default_str();
-  cmd->add_option("--out", a->out, "output folder (must not exist, unless --force and it is a synth folder)")->required();
+  cmd->add_option("--seed", a->o.seed, "random seed: same seed and options give byte-identical files")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "output folder (must not exist, unless --force and it is a synth folder)")
+      ->required();
   cmd->add_option("--frames", a->o.trajectory.frames, "number of frames (default: the preset's)");
-  cmd->add_option("--trajectory", a->o.trajectory.kind, "robot (stations with up/level/down tilts) or handheld")->capture_default_str();
+  cmd->add_option("--trajectory", a->o.trajectory.kind, "robot (stations with up/level/down tilts) or handheld")
+      ->capture_default_str();
   cmd->add_option("--rgb", a->rgb, "RGB size WxH (default 3840x2160; ci 768x432)");
   cmd->add_option("--depth", a->depth, "depth size WxH (default 512x512; ci 256x256)");
   cmd->add_option("--standoff", a->standoff, "camera standoff range MIN:MAX in mm (default 500:700)");
-  cmd->add_option("--samples", a->o.rgbSamples, "supersampling grid side near defects and edges")->capture_default_str();
+  cmd->add_option("--samples", a->o.rgbSamples, "supersampling grid side near defects and edges")
+      ->capture_default_str();
   cmd->add_option("--threads", a->o.threads, "worker threads (default: all cores)");
   cmd->add_flag("--force", a->o.force, "replace an existing synth output folder");
   auto& d = a->o.detector;
-  cmd->add_option("--detect-prob", d.detectProb, "detector: per-view probability for a large, frontal, visible defect")->capture_default_str();
+  cmd->add_option("--detect-prob", d.detectProb, "detector: per-view probability for a large, frontal, visible defect")
+      ->capture_default_str();
   cmd->add_option("--miss", d.systematicMiss, "detector: fraction of defects never detected")->capture_default_str();
   cmd->add_option("--confusion", d.confusion, "detector: probability of a class swap")->capture_default_str();
-  cmd->add_option("--distractor-rate", d.distractorRate, "detector: per-view false-positive rate on stains, joints, tie holes")->capture_default_str();
-  cmd->add_option("--fp-per-image", d.randomFpPerImage, "detector: random false positives per image")->capture_default_str();
-  cmd->add_option("--dilate", d.dilatePx, "detector: mask dilation (px at the model's 640-px input)")->capture_default_str();
-  cmd->add_option("--depth-sigma", a->o.depthNoise.baseMm, "depth noise: sigma at zero range (mm)")->capture_default_str();
-  cmd->add_option("--depth-sigma-rel", a->o.depthNoise.relative, "depth noise: sigma growth per mm of range")->capture_default_str();
+  cmd->add_option("--distractor-rate", d.distractorRate,
+                  "detector: per-view false-positive rate on stains, joints, tie holes")
+      ->capture_default_str();
+  cmd->add_option("--fp-per-image", d.randomFpPerImage, "detector: random false positives per image")
+      ->capture_default_str();
+  cmd->add_option("--dilate", d.dilatePx, "detector: mask dilation (px at the model's 640-px input)")
+      ->capture_default_str();
+  cmd->add_option("--depth-sigma", a->o.depthNoise.baseMm, "depth noise: sigma at zero range (mm)")
+      ->capture_default_str();
+  cmd->add_option("--depth-sigma-rel", a->o.depthNoise.relative, "depth noise: sigma growth per mm of range")
+      ->capture_default_str();
   return [a] {
     synth::SynthOptions o = a->o;
     if (!a->rgb.empty()) parseSize(a->rgb, "--rgb", o.rgbWidth, o.rgbHeight);
@@ -61,15 +73,18 @@ Handler addSynth(CLI::App& app) {
     }
     const bool tty = isatty(fileno(stderr));
     const auto s = synth::generateDataset(o, a->out, [tty](int done, int total) {
-      if (tty) std::fprintf(stderr, "\rsynth: %d/%d frames", done, total);
-      else if (done == total || done % 10 == 0) std::fprintf(stderr, "synth: %d/%d frames\n", done, total);
+      if (tty)
+        std::fprintf(stderr, "\rsynth: %d/%d frames", done, total);
+      else if (done == total || done % 10 == 0)
+        std::fprintf(stderr, "synth: %d/%d frames\n", done, total);
       if (tty && done == total) std::fprintf(stderr, "\n");
     });
-    std::printf("synth: %s, %d frames, %d defects, %.1f s (%.2f s per frame)\n", s.out.string().c_str(), s.frames, s.defects,
-                s.seconds, s.seconds / std::max(1, s.frames));
-    std::printf("simulated detector (defect-level proxy): without voting precision %.2f recall %.2f; "
-                "with voting precision %.2f recall %.2f\n",
-                s.stats.precisionNoVote, s.stats.recallNoVote, s.stats.precisionVote, s.stats.recallVote);
+    std::printf("synth: %s, %d frames, %d defects, %.1f s (%.2f s per frame)\n", s.out.string().c_str(), s.frames,
+                s.defects, s.seconds, s.seconds / std::max(1, s.frames));
+    std::printf(
+        "simulated detector (defect-level proxy): without voting precision %.2f recall %.2f; "
+        "with voting precision %.2f recall %.2f\n",
+        s.stats.precisionNoVote, s.stats.recallNoVote, s.stats.precisionVote, s.stats.recallVote);
     return 0;
   };
 }

@@ -1,11 +1,11 @@
 #include "dbscan.h"
-#include "union_find.h"
-
-#include <flann/flann.hpp>
 
 #include <algorithm>
+#include <flann/flann.hpp>
 #include <numeric>
 #include <stdexcept>
+
+#include "union_find.h"
 
 namespace dm::cluster {
 
@@ -69,7 +69,8 @@ DbscanResult dbscan(const std::vector<Eigen::Vector3f>& points, const DbscanOpti
       } else {
         const float d = (points[i] - points[j]).squaredNorm();
         // Nearest core neighbour; ties go to the lexicographically smaller point (order independent).
-        if (nearestCore[i] < 0 || d < nearestDist[i] || (d == nearestDist[i] && lexLess(points[j], points[nearestCore[i]]))) {
+        if (nearestCore[i] < 0 || d < nearestDist[i] ||
+            (d == nearestDist[i] && lexLess(points[j], points[nearestCore[i]]))) {
           nearestCore[i] = static_cast<int>(j);
           nearestDist[i] = d;
         }
@@ -79,8 +80,10 @@ DbscanResult dbscan(const std::vector<Eigen::Vector3f>& points, const DbscanOpti
   // Number clusters by their lexicographically smallest member.
   std::vector<int> rootOf(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
-    if (core[i]) rootOf[i] = uf.find(static_cast<int>(i));
-    else if (nearestCore[i] >= 0) rootOf[i] = uf.find(nearestCore[i]);
+    if (core[i])
+      rootOf[i] = uf.find(static_cast<int>(i));
+    else if (nearestCore[i] >= 0)
+      rootOf[i] = uf.find(nearestCore[i]);
   }
   std::vector<int> smallest(n, -1);  // per root: index of its smallest member
   for (std::size_t i = 0; i < n; ++i) {
@@ -91,7 +94,8 @@ DbscanResult dbscan(const std::vector<Eigen::Vector3f>& points, const DbscanOpti
   std::vector<int> roots;
   for (std::size_t i = 0; i < n; ++i)
     if (smallest[i] >= 0) roots.push_back(static_cast<int>(i));
-  std::sort(roots.begin(), roots.end(), [&](int a, int b) { return lexLess(points[smallest[a]], points[smallest[b]]); });
+  std::sort(roots.begin(), roots.end(),
+            [&](int a, int b) { return lexLess(points[smallest[a]], points[smallest[b]]); });
   std::vector<int> number(n, -1);
   for (std::size_t k = 0; k < roots.size(); ++k) number[roots[k]] = static_cast<int>(k);
   for (std::size_t i = 0; i < n; ++i)

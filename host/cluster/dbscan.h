@@ -3,15 +3,14 @@
 // its nearest core neighbour, and clusters are numbered by their lexicographically smallest point.
 #pragma once
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <vector>
 
 namespace dm::cluster {
 
 struct DbscanOptions {
-  double eps = 0;     // neighbourhood radius (mm); > 0
-  int minPts = 5;     // points within eps (the point itself included) that make a core point
+  double eps = 0;  // neighbourhood radius (mm); > 0
+  int minPts = 5;  // points within eps (the point itself included) that make a core point
 };
 
 struct DbscanResult {

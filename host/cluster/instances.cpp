@@ -1,7 +1,6 @@
 #include "instances.h"
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -30,8 +29,8 @@ struct Split {
 struct Piece {
   std::vector<Index> members;  // indices into the class's point list
   Vector3d centroid, dir;
-  Vector3d endA, endB;         // extreme members along dir
-  Vector3d dirA, dirB;         // direction of the piece near each end
+  Vector3d endA, endB;  // extreme members along dir
+  Vector3d dirA, dirB;  // direction of the piece near each end
 };
 
 Piece summarise(const std::vector<Vector3f>& pts, Split split, double endLength) {
@@ -65,9 +64,8 @@ double lineAngle(const Vector3d& a, const Vector3d& b) { return std::acos(std::m
 
 // Splits one crack cluster (indices into pts) by local direction; returns the pieces.
 std::vector<Split> directionSplit(const std::vector<Vector3f>& pts, const std::vector<Index>& cluster,
-                                               const std::vector<std::vector<Index>>& pcaNb,
-                                               const std::vector<std::vector<Index>>& epsNb, const ClusterOptions& o,
-                                               int minPiece) {
+                                  const std::vector<std::vector<Index>>& pcaNb,
+                                  const std::vector<std::vector<Index>>& epsNb, const ClusterOptions& o, int minPiece) {
   const std::size_t n = cluster.size();
   std::vector<int> local(pts.size(), -1);
   for (std::size_t k = 0; k < n; ++k) local[cluster[k]] = static_cast<int>(k);
@@ -191,9 +189,11 @@ void principalAxes(const std::vector<Vector3f>& pts, const std::vector<Index>& m
   }
 }
 
-ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vector<int>& cls, const ClusterOptions& o) {
+ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vector<int>& cls,
+                             const ClusterOptions& o) {
   if (cls.size() != points.size())
-    throw std::invalid_argument("cluster: " + std::to_string(cls.size()) + " labels for " + std::to_string(points.size()) + " points");
+    throw std::invalid_argument("cluster: " + std::to_string(cls.size()) + " labels for " +
+                                std::to_string(points.size()) + " points");
   ClusterResult out;
   out.instanceOf.assign(points.size(), -1);
   std::vector<Vector3f> labelled;
@@ -232,7 +232,8 @@ ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vec
       // Remerge collinear pieces whose facing ends are within the gap.
       std::vector<Piece> sum;
       for (const auto& cl : clusters)
-        for (auto& p : directionSplit(pts, cl, pcaNb, epsNb, o, minPiece)) sum.push_back(summarise(pts, std::move(p), 2 * pcaR));
+        for (auto& p : directionSplit(pts, cl, pcaNb, epsNb, o, minPiece))
+          sum.push_back(summarise(pts, std::move(p), 2 * pcaR));
       struct Pair {
         double gap;
         int a, b;
@@ -246,7 +247,8 @@ ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vec
           for (int ea = 0; ea < 2; ++ea)
             for (int eb = 0; eb < 2; ++eb) {
               const Vector3d l = (eb ? sum[b].endB : sum[b].endA) - (ea ? sum[a].endB : sum[a].endA);
-              if (l.norm() < gap) gap = l.norm(), link = l, da = ea ? sum[a].dirB : sum[a].dirA, db = eb ? sum[b].dirB : sum[b].dirA;
+              if (l.norm() < gap)
+                gap = l.norm(), link = l, da = ea ? sum[a].dirB : sum[a].dirA, db = eb ? sum[b].dirB : sum[b].dirA;
             }
           // Touching pieces (a cut made by the split, where the crack turned) rejoin when their directions at
           // the cut agree within the split angle; pieces across a gap need the merge angle, and their ends
@@ -257,7 +259,8 @@ ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vec
           // Facing: the link's sideways offset from either end's line is at most eps plus the gap times
           // sin(merge angle) (a jagged crack's ends are offset by about its width; parallel cracks by more).
           const double side = out.eps + gap * std::sin(o.mergeAngleDeg * kDeg);
-          if (!touching && ((link - link.dot(da) * da).norm() > side || (link - link.dot(db) * db).norm() > side)) continue;
+          if (!touching && ((link - link.dot(da) * da).norm() > side || (link - link.dot(db) * db).norm() > side))
+            continue;
           pairs.push_back({gap, static_cast<int>(a), static_cast<int>(b)});
         }
       std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
@@ -268,7 +271,7 @@ ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vec
       std::vector<std::vector<Index>> merged(sum.size());
       for (std::size_t a = 0; a < sum.size(); ++a)
         merged[uf.find(static_cast<int>(a))].insert(merged[uf.find(static_cast<int>(a))].end(), sum[a].members.begin(),
-                                                     sum[a].members.end());
+                                                    sum[a].members.end());
       pieces.clear();
       for (auto& m : merged)
         if (!m.empty()) pieces.push_back(std::move(m));

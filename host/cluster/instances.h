@@ -5,22 +5,21 @@
 // restoring a crack that a gap or the split cut in two). Area classes are not direction-split.
 #pragma once
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <vector>
 
 namespace dm::cluster {
 
 struct ClusterOptions {
-  double eps = 0;              // DBSCAN radius (mm); 0: 1.5 x the median distance to the minPts-th neighbour
-  int minPts = 5;              // DBSCAN core threshold (points within eps, itself included)
-  double pcaRadius = 0;        // neighbourhood for local orientation (mm); 0: 4 x eps
+  double eps = 0;                  // DBSCAN radius (mm); 0: 1.5 x the median distance to the minPts-th neighbour
+  int minPts = 5;                  // DBSCAN core threshold (points within eps, itself included)
+  double pcaRadius = 0;            // neighbourhood for local orientation (mm); 0: 4 x eps
   double junctionLinearity = 0.6;  // (l1 - l2) / l1 below this: a junction point, not direction-split
-  double splitAngleDeg = 30;   // neighbouring points whose directions differ by more are cut apart
-  double mergeAngleDeg = 20;   // pieces across a gap whose end directions (and the gap) agree within this rejoin;
-                               // touching pieces rejoin within splitAngleDeg
-  double remergeGap = 0;       // largest end-to-end gap bridged (mm); 0: 3 x pcaRadius (spans a junction)
-  int minPiece = 0;            // pieces smaller than this join their nearest neighbour; 0: minPts
+  double splitAngleDeg = 30;       // neighbouring points whose directions differ by more are cut apart
+  double mergeAngleDeg = 20;       // pieces across a gap whose end directions (and the gap) agree within this rejoin;
+                                   // touching pieces rejoin within splitAngleDeg
+  double remergeGap = 0;           // largest end-to-end gap bridged (mm); 0: 3 x pcaRadius (spans a junction)
+  int minPiece = 0;                // pieces smaller than this join their nearest neighbour; 0: minPts
 };
 
 struct Instance {

@@ -3,7 +3,6 @@
 // choice independent of the input order.
 #pragma once
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <numeric>
 #include <vector>

@@ -1,9 +1,8 @@
 #include "annotations.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <nlohmann/json.hpp>
-
 #include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace dm::detect {
 
@@ -20,7 +19,8 @@ std::vector<std::uint32_t> cocoRleFromString(const std::string& s, const std::st
     while (more) {
       if (p >= s.size()) throw MaskError(where + ": compressed RLE ends inside a number");
       const int c = static_cast<unsigned char>(s[p]) - 48;
-      if (c < 0 || c > 63 || k > 6) throw MaskError(where + ": compressed RLE has an invalid character at " + std::to_string(p));
+      if (c < 0 || c > 63 || k > 6)
+        throw MaskError(where + ": compressed RLE has an invalid character at " + std::to_string(p));
       x |= static_cast<std::int64_t>(c & 0x1f) << (5 * k);
       more = c & 0x20;
       ++p;
@@ -53,17 +53,19 @@ std::string cocoRleToString(const std::vector<std::uint32_t>& counts) {
 }
 
 cv::Mat cocoRleDecode(const std::vector<std::uint32_t>& counts, int h, int w, const std::string& where) {
-  if (h <= 0 || w <= 0) throw MaskError(where + ": RLE size " + std::to_string(h) + "x" + std::to_string(w) + " is not positive");
+  if (h <= 0 || w <= 0)
+    throw MaskError(where + ": RLE size " + std::to_string(h) + "x" + std::to_string(w) + " is not positive");
   std::uint64_t total = 0;
   for (auto c : counts) total += c;
   if (total != static_cast<std::uint64_t>(h) * w)
-    throw MaskError(where + ": RLE runs cover " + std::to_string(total) + " pixels, the size " + std::to_string(h) + "x" +
-                    std::to_string(w) + " has " + std::to_string(std::uint64_t(h) * w));
+    throw MaskError(where + ": RLE runs cover " + std::to_string(total) + " pixels, the size " + std::to_string(h) +
+                    "x" + std::to_string(w) + " has " + std::to_string(std::uint64_t(h) * w));
   cv::Mat m = cv::Mat::zeros(h, w, CV_8U);
   std::uint64_t at = 0;
   for (std::size_t i = 0; i < counts.size(); ++i) {
     if (i % 2 == 1)
-      for (std::uint64_t k = at; k < at + counts[i]; ++k) m.at<std::uint8_t>(static_cast<int>(k % h), static_cast<int>(k / h)) = 255;
+      for (std::uint64_t k = at; k < at + counts[i]; ++k)
+        m.at<std::uint8_t>(static_cast<int>(k % h), static_cast<int>(k / h)) = 255;
     at += counts[i];
   }
   return m;
@@ -74,11 +76,14 @@ namespace {
 std::vector<std::vector<cv::Point2d>> cocoPolygons(const json& seg, const std::string& where) {
   std::vector<std::vector<cv::Point2d>> out;
   for (const auto& poly : seg) {
-    if (!poly.is_array() || poly.size() % 2 != 0) throw MaskError(where + ": a polygon needs an even number of coordinates");
-    if (poly.size() < 6) throw MaskError(where + ": a polygon needs at least 3 points, got " + std::to_string(poly.size() / 2));
+    if (!poly.is_array() || poly.size() % 2 != 0)
+      throw MaskError(where + ": a polygon needs an even number of coordinates");
+    if (poly.size() < 6)
+      throw MaskError(where + ": a polygon needs at least 3 points, got " + std::to_string(poly.size() / 2));
     std::vector<cv::Point2d> p;
     for (std::size_t k = 0; k < poly.size(); k += 2) {
-      if (!poly[k].is_number() || !poly[k + 1].is_number()) throw MaskError(where + ": polygon coordinates must be numbers");
+      if (!poly[k].is_number() || !poly[k + 1].is_number())
+        throw MaskError(where + ": polygon coordinates must be numbers");
       // COCO pixel coordinates have the origin at the top-left corner of the top-left pixel.
       p.emplace_back(poly[k].get<double>() - 0.5, poly[k + 1].get<double>() - 0.5);
     }
@@ -109,66 +114,72 @@ json parseJson(std::istream& in, const std::string& source) {
 }
 }  // namespace
 
-std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source, const ClassMap& classes, double minScore) {
+std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source, const ClassMap& classes,
+                                     double minScore) {
   return withJsonErrors(source, [&] {
-  const json j = parseJson(in, source);
-  const bool results = j.is_array();
-  if (!results && (!j.is_object() || !j.contains("annotations")))
-    throw MaskError(source + ": expected a COCO file with \"annotations\" or a results list");
-  std::map<std::int64_t, std::string> categoryName;
-  std::map<std::int64_t, CocoImageMasks> images;
-  if (!results) {
-    for (const auto& c : j.value("categories", json::array())) categoryName[c.at("id").get<std::int64_t>()] = c.value("name", "");
-    for (const auto& im : j.value("images", json::array())) {
-      CocoImageMasks m;
-      m.key = im.value("file_name", std::to_string(im.at("id").get<std::int64_t>()));
-      m.width = im.value("width", 0);
-      m.height = im.value("height", 0);
-      images[im.at("id").get<std::int64_t>()] = m;
+    const json j = parseJson(in, source);
+    const bool results = j.is_array();
+    if (!results && (!j.is_object() || !j.contains("annotations")))
+      throw MaskError(source + ": expected a COCO file with \"annotations\" or a results list");
+    std::map<std::int64_t, std::string> categoryName;
+    std::map<std::int64_t, CocoImageMasks> images;
+    if (!results) {
+      for (const auto& c : j.value("categories", json::array()))
+        categoryName[c.at("id").get<std::int64_t>()] = c.value("name", "");
+      for (const auto& im : j.value("images", json::array())) {
+        CocoImageMasks m;
+        m.key = im.value("file_name", std::to_string(im.at("id").get<std::int64_t>()));
+        m.width = im.value("width", 0);
+        m.height = im.value("height", 0);
+        images[im.at("id").get<std::int64_t>()] = m;
+      }
     }
-  }
-  const json& anns = results ? j : j.at("annotations");
-  for (const auto& a : anns) {
-    const std::string where = source + ": annotation " + (a.contains("id") ? a["id"].dump() : "(no id)");
-    if (!a.contains("image_id") || !a.contains("category_id") || !a.contains("segmentation"))
-      throw MaskError(where + ": needs image_id, category_id and segmentation");
-    const std::int64_t imageId = a["image_id"].get<std::int64_t>();
-    const std::int64_t cat = a["category_id"].get<std::int64_t>();
-    auto it = images.find(imageId);
-    if (it == images.end()) {
-      if (!results) throw MaskError(where + ": image_id " + std::to_string(imageId) + " is not in \"images\"");
-      it = images.emplace(imageId, CocoImageMasks{std::to_string(imageId), 0, 0, {}}).first;
+    const json& anns = results ? j : j.at("annotations");
+    for (const auto& a : anns) {
+      const std::string where = source + ": annotation " + (a.contains("id") ? a["id"].dump() : "(no id)");
+      if (!a.contains("image_id") || !a.contains("category_id") || !a.contains("segmentation"))
+        throw MaskError(where + ": needs image_id, category_id and segmentation");
+      const std::int64_t imageId = a["image_id"].get<std::int64_t>();
+      const std::int64_t cat = a["category_id"].get<std::int64_t>();
+      auto it = images.find(imageId);
+      if (it == images.end()) {
+        if (!results) throw MaskError(where + ": image_id " + std::to_string(imageId) + " is not in \"images\"");
+        it = images.emplace(imageId, CocoImageMasks{std::to_string(imageId), 0, 0, {}}).first;
+      }
+      MaskInstance inst;
+      inst.cls = categoryName.count(cat) ? classes.classOfName(categoryName[cat], where)
+                                         : classes.classOfId(static_cast<int>(cat), where);
+      inst.confidence = a.value("score", 1.0);
+      if (inst.confidence < minScore) continue;
+      const json& seg = a["segmentation"];
+      if (seg.is_array()) {
+        inst.polygons = cocoPolygons(seg, where);
+      } else if (seg.is_object() && seg.contains("counts") && seg.contains("size")) {
+        const int h = seg["size"].at(0).get<int>(), w = seg["size"].at(1).get<int>();
+        if (it->second.width && (w != it->second.width || h != it->second.height))
+          throw MaskError(where + ": RLE size " + std::to_string(w) + "x" + std::to_string(h) +
+                          " disagrees with the image's " + std::to_string(it->second.width) + "x" +
+                          std::to_string(it->second.height));
+        it->second.width = w;
+        it->second.height = h;
+        std::vector<std::uint32_t> counts;
+        if (seg["counts"].is_string())
+          counts = cocoRleFromString(seg["counts"].get<std::string>(), where);
+        else
+          for (const auto& c : seg["counts"]) {
+            if (!c.is_number_unsigned())
+              throw MaskError(where + ": uncompressed RLE counts must be non-negative integers");
+            counts.push_back(c.get<std::uint32_t>());
+          }
+        inst.pixels = cocoRleDecode(counts, h, w, where);
+      } else {
+        throw MaskError(where + ": segmentation must be polygons or an RLE {counts, size}");
+      }
+      it->second.instances.push_back(std::move(inst));
     }
-    MaskInstance inst;
-    inst.cls = categoryName.count(cat) ? classes.classOfName(categoryName[cat], where) : classes.classOfId(static_cast<int>(cat), where);
-    inst.confidence = a.value("score", 1.0);
-    if (inst.confidence < minScore) continue;
-    const json& seg = a["segmentation"];
-    if (seg.is_array()) {
-      inst.polygons = cocoPolygons(seg, where);
-    } else if (seg.is_object() && seg.contains("counts") && seg.contains("size")) {
-      const int h = seg["size"].at(0).get<int>(), w = seg["size"].at(1).get<int>();
-      if (it->second.width && (w != it->second.width || h != it->second.height))
-        throw MaskError(where + ": RLE size " + std::to_string(w) + "x" + std::to_string(h) + " disagrees with the image's " +
-                        std::to_string(it->second.width) + "x" + std::to_string(it->second.height));
-      it->second.width = w;
-      it->second.height = h;
-      std::vector<std::uint32_t> counts;
-      if (seg["counts"].is_string()) counts = cocoRleFromString(seg["counts"].get<std::string>(), where);
-      else
-        for (const auto& c : seg["counts"]) {
-          if (!c.is_number_unsigned()) throw MaskError(where + ": uncompressed RLE counts must be non-negative integers");
-          counts.push_back(c.get<std::uint32_t>());
-        }
-      inst.pixels = cocoRleDecode(counts, h, w, where);
-    } else {
-      throw MaskError(where + ": segmentation must be polygons or an RLE {counts, size}");
-    }
-    it->second.instances.push_back(std::move(inst));
-  }
-  std::vector<CocoImageMasks> out;
-  for (auto& [id, m] : images) out.push_back(std::move(m));
-  return out;
+    std::vector<CocoImageMasks> out;
+    for (auto& [id, m] : images) out.push_back(std::move(m));
+    return out;
   });
 }
 
@@ -200,46 +211,48 @@ std::vector<std::uint8_t> base64Decode(const std::string& text, const std::strin
 
 LabelmeMasks readLabelme(std::istream& in, const std::string& source, const ClassMap& classes) {
   return withJsonErrors(source, [&] {
-  const json j = parseJson(in, source);
-  if (!j.is_object() || !j.contains("shapes") || !j.contains("imageWidth") || !j.contains("imageHeight"))
-    throw MaskError(source + ": expected a labelme file with shapes, imageWidth and imageHeight");
-  LabelmeMasks out;
-  out.imagePath = j.value("imagePath", "");
-  out.width = j.at("imageWidth").get<int>();
-  out.height = j.at("imageHeight").get<int>();
-  int index = 0;
-  for (const auto& s : j.at("shapes")) {
-    const std::string where = source + ": shape " + std::to_string(index++);
-    const std::string type = s.value("shape_type", "polygon");
-    MaskInstance inst;
-    inst.cls = classes.classOfName(s.value("label", ""), where);
-    std::vector<cv::Point2d> pts;
-    for (const auto& p : s.at("points")) pts.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
-    if (type == "polygon") {
-      if (pts.size() < 3) throw MaskError(where + ": a polygon needs at least 3 points, got " + std::to_string(pts.size()));
-      inst.polygons.push_back(pts);
-    } else if (type == "rectangle") {
-      if (pts.size() != 2) throw MaskError(where + ": a rectangle needs 2 points");
-      inst.polygons.push_back({pts[0], {pts[1].x, pts[0].y}, pts[1], {pts[0].x, pts[1].y}});
-    } else if (type == "mask") {
-      if (pts.size() != 2 || !s.contains("mask") || !s["mask"].is_string()) throw MaskError(where + ": a mask shape needs 2 points and a base64 mask");
-      const auto bytes = base64Decode(s["mask"].get<std::string>(), where);
-      cv::Mat crop = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
-      if (crop.empty()) throw MaskError(where + ": the mask is not a readable PNG");
-      const int x0 = static_cast<int>(std::lround(pts[0].x)), y0 = static_cast<int>(std::lround(pts[0].y));
-      inst.pixels = cv::Mat::zeros(out.height, out.width, CV_8U);
-      const cv::Rect dst = cv::Rect(x0, y0, crop.cols, crop.rows) & cv::Rect(0, 0, out.width, out.height);
-      if (dst.area() > 0) {
-        const cv::Mat inside = crop(cv::Rect(dst.x - x0, dst.y - y0, dst.width, dst.height)) > 0;
-        cv::Mat target = inst.pixels(dst);
-        inside.copyTo(target);
+    const json j = parseJson(in, source);
+    if (!j.is_object() || !j.contains("shapes") || !j.contains("imageWidth") || !j.contains("imageHeight"))
+      throw MaskError(source + ": expected a labelme file with shapes, imageWidth and imageHeight");
+    LabelmeMasks out;
+    out.imagePath = j.value("imagePath", "");
+    out.width = j.at("imageWidth").get<int>();
+    out.height = j.at("imageHeight").get<int>();
+    int index = 0;
+    for (const auto& s : j.at("shapes")) {
+      const std::string where = source + ": shape " + std::to_string(index++);
+      const std::string type = s.value("shape_type", "polygon");
+      MaskInstance inst;
+      inst.cls = classes.classOfName(s.value("label", ""), where);
+      std::vector<cv::Point2d> pts;
+      for (const auto& p : s.at("points")) pts.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
+      if (type == "polygon") {
+        if (pts.size() < 3)
+          throw MaskError(where + ": a polygon needs at least 3 points, got " + std::to_string(pts.size()));
+        inst.polygons.push_back(pts);
+      } else if (type == "rectangle") {
+        if (pts.size() != 2) throw MaskError(where + ": a rectangle needs 2 points");
+        inst.polygons.push_back({pts[0], {pts[1].x, pts[0].y}, pts[1], {pts[0].x, pts[1].y}});
+      } else if (type == "mask") {
+        if (pts.size() != 2 || !s.contains("mask") || !s["mask"].is_string())
+          throw MaskError(where + ": a mask shape needs 2 points and a base64 mask");
+        const auto bytes = base64Decode(s["mask"].get<std::string>(), where);
+        cv::Mat crop = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+        if (crop.empty()) throw MaskError(where + ": the mask is not a readable PNG");
+        const int x0 = static_cast<int>(std::lround(pts[0].x)), y0 = static_cast<int>(std::lround(pts[0].y));
+        inst.pixels = cv::Mat::zeros(out.height, out.width, CV_8U);
+        const cv::Rect dst = cv::Rect(x0, y0, crop.cols, crop.rows) & cv::Rect(0, 0, out.width, out.height);
+        if (dst.area() > 0) {
+          const cv::Mat inside = crop(cv::Rect(dst.x - x0, dst.y - y0, dst.width, dst.height)) > 0;
+          cv::Mat target = inst.pixels(dst);
+          inside.copyTo(target);
+        }
+      } else {
+        throw MaskError(where + ": shape_type '" + type + "' is not a region (expected polygon, rectangle or mask)");
       }
-    } else {
-      throw MaskError(where + ": shape_type '" + type + "' is not a region (expected polygon, rectangle or mask)");
+      out.instances.push_back(std::move(inst));
     }
-    out.instances.push_back(std::move(inst));
-  }
-  return out;
+    return out;
   });
 }
 

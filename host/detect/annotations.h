@@ -23,7 +23,8 @@ struct CocoImageMasks {
   std::vector<MaskInstance> instances;
 };
 // Classes by the COCO categories' names (results lists have no categories: by category_id).
-std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source, const ClassMap& classes, double minScore = 0);
+std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source, const ClassMap& classes,
+                                     double minScore = 0);
 
 struct LabelmeMasks {
   std::string imagePath;

@@ -1,8 +1,7 @@
 #include "masks.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "synth/classes.h"
@@ -18,7 +17,8 @@ ClassMap ClassMap::identity() {
   return m;
 }
 
-ClassMap ClassMap::fromModelNames(const std::vector<std::string>& modelNames, const std::map<std::string, std::string>& aliases) {
+ClassMap ClassMap::fromModelNames(const std::vector<std::string>& modelNames,
+                                  const std::map<std::string, std::string>& aliases) {
   ClassMap m;
   for (std::size_t id = 0; id < modelNames.size(); ++id) {
     const std::string& name = modelNames[id];
@@ -37,19 +37,24 @@ void ClassMap::mapName(const std::string& name, int cls) { names_[name] = cls; }
 
 int ClassMap::classOfId(int id, const std::string& where) const {
   const auto it = ids_.find(id);
-  if (it == ids_.end()) throw MaskError(where + ": class id " + std::to_string(id) + " is not mapped to a defect class (map it in the config)");
+  if (it == ids_.end())
+    throw MaskError(where + ": class id " + std::to_string(id) +
+                    " is not mapped to a defect class (map it in the config)");
   return it->second;
 }
 
 int ClassMap::classOfName(const std::string& name, const std::string& where) const {
   const auto it = names_.find(name);
-  if (it == names_.end()) throw MaskError(where + ": class '" + name + "' is not mapped to a defect class (map it in the config)");
+  if (it == names_.end())
+    throw MaskError(where + ": class '" + name + "' is not mapped to a defect class (map it in the config)");
   return it->second;
 }
 
-std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& source, int width, int height, const ClassMap& classes,
-                                      const YoloOptions& o) {
-  if (width <= 0 || height <= 0) throw MaskError(source + ": image size " + std::to_string(width) + "x" + std::to_string(height) + " is not positive");
+std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& source, int width, int height,
+                                      const ClassMap& classes, const YoloOptions& o) {
+  if (width <= 0 || height <= 0)
+    throw MaskError(source + ": image size " + std::to_string(width) + "x" + std::to_string(height) +
+                    " is not positive");
   std::vector<MaskInstance> out;
   std::string line;
   for (int lineNo = 1; std::getline(in, line); ++lineNo) {
@@ -60,7 +65,8 @@ std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& sourc
     while (fields >> tok) {
       char* end = nullptr;
       const double x = std::strtod(tok.c_str(), &end);
-      if (end == tok.c_str() || *end != '\0' || !std::isfinite(x)) throw MaskError(where + ": '" + tok.substr(0, 32) + "' is not a number");
+      if (end == tok.c_str() || *end != '\0' || !std::isfinite(x))
+        throw MaskError(where + ": '" + tok.substr(0, 32) + "' is not a number");
       v.push_back(x);
     }
     if (v.empty()) continue;  // blank line
@@ -68,24 +74,27 @@ std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& sourc
     if (layout == YoloLayout::Auto) layout = v.size() % 2 == 0 ? YoloLayout::Predict : YoloLayout::Labels;
     const std::size_t extra = layout == YoloLayout::Labels ? 0 : layout == YoloLayout::Predict ? 1 : 2;
     if (v.size() < 1 + extra || (v.size() - 1 - extra) % 2 != 0)
-      throw MaskError(where + ": " + std::to_string(v.size() - 1) + " values after the class id; expected x y pairs" +
-                      (extra ? " then " + std::string(extra == 1 ? "a confidence" : "a confidence and a track id") : ""));
+      throw MaskError(
+          where + ": " + std::to_string(v.size() - 1) + " values after the class id; expected x y pairs" +
+          (extra ? " then " + std::string(extra == 1 ? "a confidence" : "a confidence and a track id") : ""));
     const std::size_t pairs = (v.size() - 1 - extra) / 2;
     if (pairs < 3) throw MaskError(where + ": a polygon needs at least 3 points, got " + std::to_string(pairs));
-    if (v[0] != std::floor(v[0]) || v[0] < 0) throw MaskError(where + ": class id " + tok + " is not a non-negative integer");
+    if (v[0] != std::floor(v[0]) || v[0] < 0)
+      throw MaskError(where + ": class id " + tok + " is not a non-negative integer");
     MaskInstance inst;
     inst.cls = classes.classOfId(static_cast<int>(v[0]), where);
     if (extra) {
       inst.confidence = v[1 + 2 * pairs];
-      if (!(inst.confidence >= 0 && inst.confidence <= 1)) throw MaskError(where + ": confidence " + std::to_string(inst.confidence) + " is outside [0, 1]");
+      if (!(inst.confidence >= 0 && inst.confidence <= 1))
+        throw MaskError(where + ": confidence " + std::to_string(inst.confidence) + " is outside [0, 1]");
     }
     if (inst.confidence < o.minConfidence) continue;
     std::vector<cv::Point2d> poly;
     for (std::size_t k = 0; k < pairs; ++k) {
       double x = v[1 + 2 * k], y = v[2 + 2 * k];
       if (x < -o.tolerance || x > 1 + o.tolerance || y < -o.tolerance || y > 1 + o.tolerance)
-        throw MaskError(where + ": point " + std::to_string(k + 1) + " (" + std::to_string(x) + ", " + std::to_string(y) +
-                        ") is outside the normalized range [0, 1]");
+        throw MaskError(where + ": point " + std::to_string(k + 1) + " (" + std::to_string(x) + ", " +
+                        std::to_string(y) + ") is outside the normalized range [0, 1]");
       x = std::clamp(x, 0.0, 1.0);
       y = std::clamp(y, 0.0, 1.0);
       poly.emplace_back(x * width, y * height);
@@ -97,8 +106,8 @@ std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& sourc
   return out;
 }
 
-std::vector<MaskInstance> labelMapInstances(const cv::Mat& labels, const std::string& source, const ClassMap& classes, int offset,
-                                            int background, int ignore) {
+std::vector<MaskInstance> labelMapInstances(const cv::Mat& labels, const std::string& source, const ClassMap& classes,
+                                            int offset, int background, int ignore) {
   if (labels.empty() || labels.channels() != 1 || (labels.depth() != CV_8U && labels.depth() != CV_16U))
     throw MaskError(source + ": a label map must be a single-channel 8- or 16-bit image");
   cv::Mat l;
@@ -124,7 +133,8 @@ std::vector<MaskInstance> labelMapInstances(const cv::Mat& labels, const std::st
 
 cv::Mat rasterize(const std::vector<MaskInstance>& instances, int width, int height, double scale) {
   if (!(scale > 0 && scale <= 1)) throw MaskError("rasterize: scale must be in (0, 1]");
-  const int w = std::max(1, static_cast<int>(std::lround(width * scale))), h = std::max(1, static_cast<int>(std::lround(height * scale)));
+  const int w = std::max(1, static_cast<int>(std::lround(width * scale))),
+            h = std::max(1, static_cast<int>(std::lround(height * scale)));
   cv::Mat bits = cv::Mat::zeros(h, w, CV_16U);
   constexpr int kShift = 8;
   for (const MaskInstance& inst : instances) {
@@ -139,11 +149,14 @@ cv::Mat rasterize(const std::vector<MaskInstance>& instances, int width, int hei
     cv::fillPoly(one, polys, 255, cv::LINE_8, kShift);
     if (!inst.pixels.empty()) {
       if (inst.pixels.cols != width || inst.pixels.rows != height)
-        throw MaskError("rasterize: a raster mask of " + std::to_string(inst.pixels.cols) + "x" + std::to_string(inst.pixels.rows) +
-                        " for a " + std::to_string(width) + "x" + std::to_string(height) + " image");
+        throw MaskError("rasterize: a raster mask of " + std::to_string(inst.pixels.cols) + "x" +
+                        std::to_string(inst.pixels.rows) + " for a " + std::to_string(width) + "x" +
+                        std::to_string(height) + " image");
       cv::Mat scaled;
-      if (w == width && h == height) scaled = inst.pixels;
-      else cv::resize(inst.pixels, scaled, cv::Size(w, h), 0, 0, cv::INTER_AREA);  // any coverage counts below
+      if (w == width && h == height)
+        scaled = inst.pixels;
+      else
+        cv::resize(inst.pixels, scaled, cv::Size(w, h), 0, 0, cv::INTER_AREA);  // any coverage counts below
       one |= scaled > 0;
     }
     cv::bitwise_or(bits, cv::Scalar(1u << inst.cls), bits, one);

@@ -3,10 +3,9 @@
 // or a fraction of it. Readers take streams (tested in memory) and throw MaskError naming the source, the
 // line or annotation, and what was expected.
 #pragma once
-#include <opencv2/core.hpp>
-
 #include <istream>
 #include <map>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -25,7 +24,8 @@ class ClassMap {
   // Ids 0..8 and the nine DESIGN.md names map to themselves.
   static ClassMap identity();
   // From the model's names in id order (e.g. a YOLO data.yaml `names:` list) and aliases -> class names.
-  static ClassMap fromModelNames(const std::vector<std::string>& modelNames, const std::map<std::string, std::string>& aliases);
+  static ClassMap fromModelNames(const std::vector<std::string>& modelNames,
+                                 const std::map<std::string, std::string>& aliases);
   void mapId(int modelId, int cls);
   void mapName(const std::string& name, int cls);
   int classOfId(int modelId, const std::string& where) const;
@@ -59,8 +59,8 @@ struct YoloOptions {
 };
 
 // YOLO-seg txt (ultralytics): normalized coordinates, x * width / y * height in pixels.
-std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& source, int width, int height, const ClassMap& classes,
-                                      const YoloOptions& options = {});
+std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& source, int width, int height,
+                                      const ClassMap& classes, const YoloOptions& options = {});
 
 // A class-index label map (value v: class map id v - offset; `background` and `ignore` values are no mask).
 std::vector<MaskInstance> labelMapInstances(const cv::Mat& labels, const std::string& source, const ClassMap& classes,

@@ -1,7 +1,6 @@
 #include "camera.h"
 
 #include <Eigen/Dense>
-
 #include <cmath>
 #include <stdexcept>
 
@@ -87,8 +86,10 @@ Camera Camera::fromFov(int width, int height, double hfovDeg, double vfovDeg) {
 
 void Camera::check(const std::string& what) const {
   auto fail = [&](const std::string& m) { throw std::invalid_argument(what + ": " + m); };
-  if (width <= 0 || height <= 0) fail("image size " + std::to_string(width) + "x" + std::to_string(height) + " is not positive");
-  if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy)) fail("focal lengths must be positive and finite");
+  if (width <= 0 || height <= 0)
+    fail("image size " + std::to_string(width) + "x" + std::to_string(height) + " is not positive");
+  if (!(fx > 0) || !(fy > 0) || !std::isfinite(fx) || !std::isfinite(fy))
+    fail("focal lengths must be positive and finite");
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("principal point must be finite");
   for (double d : dist)
     if (!std::isfinite(d)) fail("distortion coefficients must be finite");

@@ -3,7 +3,6 @@
 // top-left pixel. Camera frame: x right, y down, z forward (mm).
 #pragma once
 #include <Eigen/Core>
-
 #include <array>
 #include <optional>
 #include <string>

@@ -12,7 +12,7 @@ struct Pose {
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return R * p + t; }
   Pose inverse() const { return {R.transpose(), -R.transpose() * t}; }
   Pose operator*(const Pose& o) const { return {R * o.R, R * o.t + t}; }  // this after o
-  Eigen::Vector3d center() const { return -R.transpose() * t; }          // camera centre in the world
+  Eigen::Vector3d center() const { return -R.transpose() * t; }           // camera centre in the world
 };
 
 // World->camera pose of a camera at `center` looking along `forward`, with `up` the world direction that

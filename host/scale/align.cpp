@@ -26,7 +26,8 @@ std::vector<vec2> rayMap(const geom::Camera& cam) {
   return out;
 }
 
-iface::DepthProjectParams projectParams(const geom::Camera& d, const geom::Camera& o, const geom::Pose& T, double scale) {
+iface::DepthProjectParams projectParams(const geom::Camera& d, const geom::Camera& o, const geom::Pose& T,
+                                        double scale) {
   iface::DepthProjectParams p{};
   auto row = [&](int r) {
     return vec4{static_cast<float>(T.R(r, 0)), static_cast<float>(T.R(r, 1)), static_cast<float>(T.R(r, 2)), 0};
@@ -34,10 +35,13 @@ iface::DepthProjectParams projectParams(const geom::Camera& d, const geom::Camer
   p.r0 = row(0);
   p.r1 = row(1);
   p.r2 = row(2);
-  p.t = vec4{static_cast<float>(T.t.x()), static_cast<float>(T.t.y()), static_cast<float>(T.t.z()), static_cast<float>(scale)};
+  p.t = vec4{static_cast<float>(T.t.x()), static_cast<float>(T.t.y()), static_cast<float>(T.t.z()),
+             static_cast<float>(scale)};
   p.intr = vec4{static_cast<float>(o.fx), static_cast<float>(o.fy), static_cast<float>(o.cx), static_cast<float>(o.cy)};
-  p.dist0 = vec4{static_cast<float>(o.dist[0]), static_cast<float>(o.dist[1]), static_cast<float>(o.dist[2]), static_cast<float>(o.dist[3])};
-  p.dist1 = vec4{static_cast<float>(o.dist[4]), static_cast<float>(o.dist[5]), static_cast<float>(o.dist[6]), static_cast<float>(o.dist[7])};
+  p.dist0 = vec4{static_cast<float>(o.dist[0]), static_cast<float>(o.dist[1]), static_cast<float>(o.dist[2]),
+                 static_cast<float>(o.dist[3])};
+  p.dist1 = vec4{static_cast<float>(o.dist[4]), static_cast<float>(o.dist[5]), static_cast<float>(o.dist[6]),
+                 static_cast<float>(o.dist[7])};
   p.depth_width = static_cast<std::uint32_t>(d.width);
   p.depth_height = static_cast<std::uint32_t>(d.height);
   p.out_width = static_cast<std::uint32_t>(o.width);
@@ -48,17 +52,24 @@ iface::DepthProjectParams projectParams(const geom::Camera& d, const geom::Camer
 Aligner::Aligner(engine::Context* ctx, const geom::Camera& depth, const geom::Camera& rgb, const geom::Pose& depthToRgb,
                  double depthScaleMm, const AlignOptions& o)
     : ctx_(ctx), depthCam_(depth), out_(rgb.scaled(o.outScale)), options_(o) {
-  if (options_.edgeRel <= 0) options_.edgeRel = static_cast<float>(std::sqrt(2.0) * std::tan(80.0 * M_PI / 180) / depth.fx);
+  if (options_.edgeRel <= 0)
+    options_.edgeRel = static_cast<float>(std::sqrt(2.0) * std::tan(80.0 * M_PI / 180) / depth.fx);
   depth.check("depth camera");
   rgb.check("RGB camera");
   if (!(o.outScale > 0 && o.outScale <= 1)) throw std::invalid_argument("align: output scale must be in (0, 1]");
   if (!(depthScaleMm > 0)) throw std::invalid_argument("align: depth scale must be > 0 mm per unit");
   project_ = projectParams(depth, out_, depthToRgb, depthScaleMm);
   // Difference baseline: about one depth pixel, in output pixels.
-  const std::uint32_t step = o.areaStep > 0 ? o.areaStep
-                                            : static_cast<std::uint32_t>(std::max(1.0, std::round(out_.fx / depth.fx)));
-  scale_ = {static_cast<std::uint32_t>(out_.width), static_cast<std::uint32_t>(out_.height), static_cast<float>(out_.fx),
-            static_cast<float>(out_.fy), options_.edgeAbsMm, options_.edgeRel, 0, step};
+  const std::uint32_t step =
+      o.areaStep > 0 ? o.areaStep : static_cast<std::uint32_t>(std::max(1.0, std::round(out_.fx / depth.fx)));
+  scale_ = {static_cast<std::uint32_t>(out_.width),
+            static_cast<std::uint32_t>(out_.height),
+            static_cast<float>(out_.fx),
+            static_cast<float>(out_.fy),
+            options_.edgeAbsMm,
+            options_.edgeRel,
+            0,
+            step};
   depthRays_ = rayMap(depth);
   outRays_ = rayMap(out_);
   if (ctx_) {
@@ -73,8 +84,9 @@ Aligner::~Aligner() = default;
 
 AlignedFrame Aligner::align(std::span<const std::uint16_t> depth) {
   if (depth.size() != depthRays_.size())
-    throw std::invalid_argument("align: depth image has " + std::to_string(depth.size()) + " pixels, the depth camera " +
-                                std::to_string(depthCam_.width) + "x" + std::to_string(depthCam_.height));
+    throw std::invalid_argument("align: depth image has " + std::to_string(depth.size()) +
+                                " pixels, the depth camera " + std::to_string(depthCam_.width) + "x" +
+                                std::to_string(depthCam_.height));
   AlignedFrame f;
   f.width = out_.width;
   f.height = out_.height;

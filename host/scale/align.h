@@ -23,21 +23,21 @@ namespace dm::scale {
 
 // Undistorted normalized ray (x, y) of every pixel centre; NaN where undistortion does not converge.
 std::vector<iface::vec2> rayMap(const geom::Camera& cam);
-iface::DepthProjectParams projectParams(const geom::Camera& depth, const geom::Camera& out, const geom::Pose& depthToRgb,
-                                        double depthScaleMm);
+iface::DepthProjectParams projectParams(const geom::Camera& depth, const geom::Camera& out,
+                                        const geom::Pose& depthToRgb, double depthScaleMm);
 
 struct AlignOptions {
-  double outScale = 1.0;    // output resolution relative to the RGB image: 1, 1/2, 1/4, ...
-  float edgeAbsMm = 10;     // depth discontinuity: spread > edgeAbsMm + edgeRel * depth (noise margin)
-  float edgeRel = 0;        // 0: sqrt(2) tan(80 deg) / depth fx, so a surface seen at up to 80 degrees
-                            // incidence (a ToF sensor's limit) stays connected across a diagonal depth pixel
+  double outScale = 1.0;       // output resolution relative to the RGB image: 1, 1/2, 1/4, ...
+  float edgeAbsMm = 10;        // depth discontinuity: spread > edgeAbsMm + edgeRel * depth (noise margin)
+  float edgeRel = 0;           // 0: sqrt(2) tan(80 deg) / depth fx, so a surface seen at up to 80 degrees
+                               // incidence (a ToF sensor's limit) stays connected across a diagonal depth pixel
   std::uint32_t areaStep = 0;  // footprint-area difference baseline (px); 0: one depth pixel's width
 };
 
 struct AlignedFrame {
-  int width = 0, height = 0;              // output size
-  std::vector<float> depth;               // mm in the RGB camera frame, 0 = invalid
-  std::vector<float> sx, sy, area;        // mm/px, mm/px, mm²; NaN = invalid
+  int width = 0, height = 0;        // output size
+  std::vector<float> depth;         // mm in the RGB camera frame, 0 = invalid
+  std::vector<float> sx, sy, area;  // mm/px, mm/px, mm²; NaN = invalid
 };
 
 class Aligner {

@@ -8,8 +8,8 @@ namespace dm {
 
 inline constexpr int kClassCount = 9;
 inline constexpr std::array<std::string_view, kClassCount> kClassNames = {
-    "crack", "detachment", "spalling", "rebar_exposure", "material_separation",
-    "damage", "leak", "lifting", "efflorescence"};
+    "crack",  "detachment", "spalling", "rebar_exposure", "material_separation",
+    "damage", "leak",       "lifting",  "efflorescence"};
 
 inline std::optional<int> classIndex(std::string_view name) {
   for (int i = 0; i < kClassCount; ++i)

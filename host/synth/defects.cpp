@@ -73,7 +73,8 @@ Defect crack(int cls, std::vector<Vector2d> pts, std::vector<double> w, std::str
 }
 
 // A crack through `c` along `heading`, growing both ways.
-Defect crackThrough(std::mt19937_64& rng, Vector2d c, double heading, double length, double w0, const std::string& shape) {
+Defect crackThrough(std::mt19937_64& rng, Vector2d c, double heading, double length, double w0,
+                    const std::string& shape) {
   auto fwd = walk(rng, c, heading, length / 2);
   auto back = walk(rng, c, heading + kPi, length / 2);
   std::reverse(back.begin(), back.end());
@@ -141,7 +142,6 @@ Defect areaDefect(std::mt19937_64& rng, int cls, double area, double aspect, dou
   return d;
 }
 
-
 const Scene::Band& pickBand(const Scene& scene, std::mt19937_64& rng, bool forCrack) {
   std::vector<double> weights;
   for (const auto& b : scene.inspected) {
@@ -153,7 +153,8 @@ const Scene::Band& pickBand(const Scene& scene, std::mt19937_64& rng, bool forCr
 }
 
 // Moves the group to a random place in the band where its boxes fit and overlap no placed defect.
-bool place(std::vector<Defect>& group, const Scene::Band& band, const std::vector<Defect>& placed, std::mt19937_64& rng) {
+bool place(std::vector<Defect>& group, const Scene::Band& band, const std::vector<Defect>& placed,
+           std::mt19937_64& rng) {
   Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
   for (const auto& d : group) {
     lo = lo.cwiseMin(d.lo);
@@ -230,7 +231,8 @@ void measure(Defect& d) {
   d.lo = Vector2d(1e18, 1e18);
   d.hi = Vector2d(-1e18, -1e18);
   if (d.isCrack()) {
-    if (d.points.size() < 2 || d.widths.size() != d.points.size()) throw std::logic_error("crack needs >= 2 points with widths");
+    if (d.points.size() < 2 || d.widths.size() != d.points.size())
+      throw std::logic_error("crack needs >= 2 points with widths");
     d.length = d.area = 0;
     d.maxWidth = 0;
     for (std::size_t i = 0; i + 1 < d.points.size(); ++i) {
@@ -295,13 +297,13 @@ std::vector<Defect> generateDefects(const Scene& scene, const DefectPlan& plan, 
         const double amax = std::min(1e6, 0.35 * side * side);
         // One in five is small (10 mm² up), the rest are the sizes an inspector records.
         const double area = uniform(rng, 0, 1) < 0.2 ? logUniform(rng, 10, std::min(2000.0, amax))
-                                                      : logUniform(rng, std::min(2000.0, amax), amax);
+                                                     : logUniform(rng, std::min(2000.0, amax), amax);
         const bool vertical = std::abs(scene.surfaces[band.surface].v.y()) > 0.9;
         const bool streak = (cls == 6 || cls == 8) && vertical;
         const double aspect = streak ? uniform(rng, 0.2, 0.35) : uniform(rng, 0.55, 1.0);
         const double angle = streak ? 0.0 : uniform(rng, 0, kPi);
-        std::vector<Defect> g{areaDefect(rng, cls, area, aspect, angle, cls == 2 || cls == 3 || cls == 5,
-                                         streak ? "streak" : "blob")};
+        std::vector<Defect> g{
+            areaDefect(rng, cls, area, aspect, angle, cls == 2 || cls == 3 || cls == 5, streak ? "streak" : "blob")};
         if (!place(g, band, placed, rng)) continue;
         placed.push_back(std::move(g[0]));
         break;

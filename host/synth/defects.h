@@ -3,7 +3,6 @@
 // Area defects are simple polygons. Each defect has exact measurements computed from its geometry.
 #pragma once
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <random>
 #include <string>
@@ -15,20 +14,20 @@ namespace dm::synth {
 
 struct Defect {
   int id = 0;
-  int cls = 0;      // 0 crack ... 8 efflorescence
-  int surface = 0;  // index into Scene::surfaces
-  std::string shape;  // crack: "meander", "x", "t", "branch"; area: "blob", "streak"
-  int group = -1;     // defects generated together (the two cracks of an X or a T); -1 alone
+  int cls = 0;                          // 0 crack ... 8 efflorescence
+  int surface = 0;                      // index into Scene::surfaces
+  std::string shape;                    // crack: "meander", "x", "t", "branch"; area: "blob", "streak"
+  int group = -1;                       // defects generated together (the two cracks of an X or a T); -1 alone
   std::vector<Eigen::Vector2d> points;  // crack polyline, or polygon vertices (counter-clockwise)
   std::vector<double> widths;           // crack: width (mm) at each vertex
   Eigen::Vector2d lo, hi;               // bounding box in surface coordinates (crack: including width)
 
   // Exact measurements.
-  double length = 0;      // crack: along the polyline (actual length, mm)
-  double endToEnd = 0;    // crack: distance between the ends (mm)
-  double meanWidth = 0;   // crack: length-weighted mean width (mm)
-  double maxWidth = 0;    // crack: max width (mm)
-  double area = 0;        // mm²: polygon area, or crack ∫ width ds
+  double length = 0;     // crack: along the polyline (actual length, mm)
+  double endToEnd = 0;   // crack: distance between the ends (mm)
+  double meanWidth = 0;  // crack: length-weighted mean width (mm)
+  double maxWidth = 0;   // crack: max width (mm)
+  double area = 0;       // mm²: polygon area, or crack ∫ width ds
 
   bool isCrack() const { return cls == 0; }
   // Crack: distance from q to the polyline minus the local half width (< 0 inside). Area: signed distance

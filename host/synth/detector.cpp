@@ -1,9 +1,8 @@
 #include "detector.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 
@@ -20,7 +19,9 @@ namespace {
 const std::vector<int> kConfusable[9] = {{5, 7}, {7, 2}, {3, 5, 1}, {2}, {2, 5}, {2, 0}, {8}, {1}, {6}};
 
 double unitHash(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
-  return (hash3(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::uint32_t>(seed ^ (seed >> 29))) + 0.5) /
+  return (hash3(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b),
+                static_cast<std::uint32_t>(seed ^ (seed >> 29))) +
+          0.5) /
          4294967296.0;
 }
 
@@ -59,7 +60,8 @@ std::optional<cv::Point2f> visibleAt(const World& w, const geom::Camera& cam, co
 }
 
 // Binary mask at the model's scale -> jittered, simplified polygons in full-resolution pixels.
-std::vector<std::vector<cv::Point2f>> polygonsFrom(cv::Mat mask, double scale, const DetectorOptions& o, std::mt19937_64& rng) {
+std::vector<std::vector<cv::Point2f>> polygonsFrom(cv::Mat mask, double scale, const DetectorOptions& o,
+                                                   std::mt19937_64& rng) {
   const int r = static_cast<int>(std::ceil(o.dilatePx));
   if (r > 0) cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
   std::vector<std::vector<cv::Point>> contours;
@@ -78,7 +80,8 @@ std::vector<std::vector<cv::Point2f>> polygonsFrom(cv::Mat mask, double scale, c
     std::vector<cv::Point2f> simple;
     cv::approxPolyDP(jittered, simple, 0.7, true);
     if (simple.size() < 3) continue;
-    for (auto& p : simple) p = cv::Point2f(static_cast<float>((p.x + 0.5) / scale - 0.5), static_cast<float>((p.y + 0.5) / scale - 0.5));
+    for (auto& p : simple)
+      p = cv::Point2f(static_cast<float>((p.x + 0.5) / scale - 0.5), static_cast<float>((p.y + 0.5) / scale - 0.5));
     out.push_back(std::move(simple));
   }
   return out;
@@ -91,7 +94,8 @@ cv::Mat shapeMask(const World& w, const geom::Camera& cam, const geom::Pose& pos
   for (const auto& st : outline) {
     const auto px = cam.project(pose.apply(w.scene.surfaces[surface].point(st.x(), st.y())));
     if (!px) return {};
-    pts.emplace_back(static_cast<int>(std::lround((px->x() + 0.5) * scale - 0.5)), static_cast<int>(std::lround((px->y() + 0.5) * scale - 0.5)));
+    pts.emplace_back(static_cast<int>(std::lround((px->x() + 0.5) * scale - 0.5)),
+                     static_cast<int>(std::lround((px->y() + 0.5) * scale - 0.5)));
   }
   cv::Mat m = cv::Mat::zeros(size, CV_8U);
   cv::fillPoly(m, std::vector<std::vector<cv::Point>>{pts}, 255);
@@ -100,12 +104,13 @@ cv::Mat shapeMask(const World& w, const geom::Camera& cam, const geom::Pose& pos
 
 }  // namespace
 
-std::vector<Detection> simulateDetections(const World& w, const geom::Camera& cam, const geom::Pose& pose, const RgbFrame& f,
-                                          const DetectorOptions& o, std::uint64_t seed, int frameIndex,
-                                          DetectionLog* log) {
+std::vector<Detection> simulateDetections(const World& w, const geom::Camera& cam, const geom::Pose& pose,
+                                          const RgbFrame& f, const DetectorOptions& o, std::uint64_t seed,
+                                          int frameIndex, DetectionLog* log) {
   DetectionLog scratch;
   DetectionLog& L = log ? *log : scratch;
-  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frameIndex) * 0xD1B54A32D192ED03ull + 0xDE7EC7);
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(frameIndex) * 0xD1B54A32D192ED03ull +
+                      0xDE7EC7);
   std::uniform_real_distribution<double> u01(0, 1);
   const double scale = static_cast<double>(o.inputSize) / cam.width;
   const cv::Size small(o.inputSize, std::max(1, static_cast<int>(std::lround(cam.height * scale))));
@@ -200,16 +205,19 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
   std::poisson_distribution<int> fpCount(o.randomFpPerImage);
   for (int i = fpCount(rng); i > 0; --i) {
     const int x = static_cast<int>(u01(rng) * small.width), y = static_cast<int>(u01(rng) * small.height);
-    const int fu = std::min(cam.width - 1, static_cast<int>(x / scale)), fv = std::min(cam.height - 1, static_cast<int>(y / scale));
+    const int fu = std::min(cam.width - 1, static_cast<int>(x / scale)),
+              fv = std::min(cam.height - 1, static_cast<int>(y / scale));
     if (f.surface.at<std::uint8_t>(fv, fu) == 255) continue;
     cv::Mat mask = cv::Mat::zeros(small, CV_8U);
     const bool crackLike = u01(rng) < 0.45;
     if (crackLike) {
       const double a = u01(rng) * M_PI, len = 12 + 40 * u01(rng);
-      cv::line(mask, cv::Point(x, y), cv::Point(static_cast<int>(x + len * std::cos(a)), static_cast<int>(y + len * std::sin(a))), 255, 2);
+      cv::line(mask, cv::Point(x, y),
+               cv::Point(static_cast<int>(x + len * std::cos(a)), static_cast<int>(y + len * std::sin(a))), 255, 2);
     } else {
-      cv::ellipse(mask, cv::Point(x, y), cv::Size(static_cast<int>(3 + 12 * u01(rng)), static_cast<int>(3 + 10 * u01(rng))),
-                  u01(rng) * 180, 0, 360, 255, cv::FILLED);
+      cv::ellipse(mask, cv::Point(x, y),
+                  cv::Size(static_cast<int>(3 + 12 * u01(rng)), static_cast<int>(3 + 10 * u01(rng))), u01(rng) * 180, 0,
+                  360, 255, cv::FILLED);
     }
     Detection det;
     det.cls = crackLike ? 0 : 1 + static_cast<int>(u01(rng) * 8) % 8;
@@ -271,7 +279,8 @@ cv::Mat toLabelMap(const std::vector<Detection>& dets, int width, int height) {
     std::vector<std::vector<cv::Point>> polys;
     for (const auto& poly : d.polygons) {
       std::vector<cv::Point> ip;
-      for (const auto& p : poly) ip.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+      for (const auto& p : poly)
+        ip.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
       polys.push_back(std::move(ip));
     }
     cv::fillPoly(m, polys, d.cls + 1);

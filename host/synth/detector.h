@@ -6,9 +6,8 @@
 // crack and coarse), and its class is swapped by a confusion table. False positives fire on stains,
 // formwork joints and tie holes (per view, so multi-view voting can reject them) and at random.
 #pragma once
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -19,16 +18,16 @@
 namespace dm::synth {
 
 struct DetectorOptions {
-  int inputSize = 640;          // the model's input width (px); masks are made at this scale
-  double systematicMiss = 0.15; // fraction of defects the model never detects
-  double detectProb = 0.92;     // per-view probability for a large, frontal, fully visible defect
-  double sizeHalfPx = 10;       // apparent size at the model's scale with half the probability
-  double angleExponent = 1.0;   // probability *= cos(view angle)^angleExponent
-  double minVisible = 0.25;     // visible fraction below which a defect is not detected
-  double dilatePx = 1.5;        // mask dilation radius at the model's scale
-  double jitterPx = 0.8;        // boundary jitter at the model's scale
-  double confusion = 0.12;      // probability of reporting a confusable class instead
-  double distractorRate = 0.15; // per-view probability of firing on a visible stain, joint or tie hole
+  int inputSize = 640;           // the model's input width (px); masks are made at this scale
+  double systematicMiss = 0.15;  // fraction of defects the model never detects
+  double detectProb = 0.92;      // per-view probability for a large, frontal, fully visible defect
+  double sizeHalfPx = 10;        // apparent size at the model's scale with half the probability
+  double angleExponent = 1.0;    // probability *= cos(view angle)^angleExponent
+  double minVisible = 0.25;      // visible fraction below which a defect is not detected
+  double dilatePx = 1.5;         // mask dilation radius at the model's scale
+  double jitterPx = 0.8;         // boundary jitter at the model's scale
+  double confusion = 0.12;       // probability of reporting a confusable class instead
+  double distractorRate = 0.15;  // per-view probability of firing on a visible stain, joint or tie hole
   double randomFpPerImage = 0.3;
 };
 
@@ -41,7 +40,7 @@ struct Detection {
 
 // What one image's simulation saw, for the defect-level statistics below.
 struct DetectionLog {
-  std::vector<int> observed, detected;            // GT defect ids visible enough to be detectable / detected
+  std::vector<int> observed, detected;  // GT defect ids visible enough to be detectable / detected
   std::vector<int> distractorsSeen, distractorsFired;
   int randomFalsePositives = 0;
 };

@@ -14,7 +14,9 @@ World::World(Scene s, std::vector<Defect> d, std::uint64_t seed)
 namespace {
 
 double hashUnit(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
-  return (hash3(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b), static_cast<std::uint32_t>(seed ^ (seed >> 32))) + 0.5) /
+  return (hash3(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b),
+                static_cast<std::uint32_t>(seed ^ (seed >> 32))) +
+          0.5) /
          4294967296.0;
 }
 double hashGauss(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
@@ -86,8 +88,8 @@ RayTable makeRayTable(const geom::Camera& cam, int side) {
   return t;
 }
 
-RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, const geom::Pose& pose,
-                   double exposure, std::uint64_t seed, bool keepLinear) {
+RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, const geom::Pose& pose, double exposure,
+                   std::uint64_t seed, bool keepLinear) {
   const geom::Camera& cam = sensor.rgb;
   const int W = cam.width, H = cam.height;
   RgbFrame f;
@@ -98,7 +100,10 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
   const Vector3d centre = pose.center();
   std::vector<Vector3d> rad(static_cast<std::size_t>(W) * H);
   std::vector<std::uint8_t> refine(static_cast<std::size_t>(W) * H, 0);
-  auto rayAt = [&](int u, int v) { const std::size_t k = static_cast<std::size_t>(v) * W + u; return Vector2d(rays.x[k], rays.y[k]); };
+  auto rayAt = [&](int u, int v) {
+    const std::size_t k = static_cast<std::size_t>(v) * W + u;
+    return Vector2d(rays.x[k], rays.y[k]);
+  };
 
   // Pass 1: pixel centres.
   for (int v = 0; v < H; ++v) {
@@ -131,8 +136,10 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const std::uint8_t s = f.surface.at<std::uint8_t>(v, u);
-      if ((u > 0 && f.surface.at<std::uint8_t>(v, u - 1) != s) || (u + 1 < W && f.surface.at<std::uint8_t>(v, u + 1) != s) ||
-          (v > 0 && f.surface.at<std::uint8_t>(v - 1, u) != s) || (v + 1 < H && f.surface.at<std::uint8_t>(v + 1, u) != s))
+      if ((u > 0 && f.surface.at<std::uint8_t>(v, u - 1) != s) ||
+          (u + 1 < W && f.surface.at<std::uint8_t>(v, u + 1) != s) ||
+          (v > 0 && f.surface.at<std::uint8_t>(v - 1, u) != s) ||
+          (v + 1 < H && f.surface.at<std::uint8_t>(v + 1, u) != s))
         refine[static_cast<std::size_t>(v) * W + u] = 1;
     }
   // Pass 2: supersample the marked pixels on a regular n x n grid (the ray interpolated from the table).
@@ -143,8 +150,10 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
       const std::size_t k = static_cast<std::size_t>(v) * W + u;
       if (!refine[k]) continue;
       const Vector2d r = rayAt(u, v);
-      const Vector2d ru = (rayAt(std::min(u + 1, W - 1), v) - rayAt(std::max(u - 1, 0), v)) / (std::min(u + 1, W - 1) - std::max(u - 1, 0));
-      const Vector2d rv = (rayAt(u, std::min(v + 1, H - 1)) - rayAt(u, std::max(v - 1, 0))) / (std::min(v + 1, H - 1) - std::max(v - 1, 0));
+      const Vector2d ru = (rayAt(std::min(u + 1, W - 1), v) - rayAt(std::max(u - 1, 0), v)) /
+                          (std::min(u + 1, W - 1) - std::max(u - 1, 0));
+      const Vector2d rv = (rayAt(u, std::min(v + 1, H - 1)) - rayAt(u, std::max(v - 1, 0))) /
+                          (std::min(v + 1, H - 1) - std::max(v - 1, 0));
       if (!r.allFinite() || !ru.allFinite() || !rv.allFinite()) continue;
       Vector3d sum = Vector3d::Zero();
       cover.clear();
@@ -155,8 +164,10 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
           sum += s.radiance;
           if (s.defect < 0) continue;
           auto it = std::find_if(cover.begin(), cover.end(), [&](auto& c) { return c.first == s.defect; });
-          if (it == cover.end()) cover.push_back({s.defect, 1});
-          else ++it->second;
+          if (it == cover.end())
+            cover.push_back({s.defect, 1});
+          else
+            ++it->second;
         }
       rad[k] = sum / (n * n);
       int best = -1, bestCount = 0;
@@ -170,7 +181,8 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
         const Vector3d& c = rad[static_cast<std::size_t>(v) * W + u];
-        f.linear.at<cv::Vec3f>(v, u) = cv::Vec3f(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
+        f.linear.at<cv::Vec3f>(v, u) =
+            cv::Vec3f(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
       }
   }
   // Sensor: gamma, read noise, quantization.
@@ -180,7 +192,8 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
       cv::Vec3b& px = f.bgr.at<cv::Vec3b>(v, u);
       for (int ch = 0; ch < 3; ++ch) {
         const double lin = std::clamp(c[2 - ch], 0.0, 1.0);  // BGR order
-        const double val = 255.0 * std::pow(lin, 1 / 2.2) + 1.2 * hashGauss(seed, static_cast<std::uint64_t>(v) * W + u, ch);
+        const double val =
+            255.0 * std::pow(lin, 1 / 2.2) + 1.2 * hashGauss(seed, static_cast<std::uint64_t>(v) * W + u, ch);
         px[ch] = static_cast<std::uint8_t>(std::clamp(std::lround(val), 0l, 255l));
       }
     }

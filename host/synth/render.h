@@ -2,9 +2,8 @@
 // crack thinner than a pixel darkens it by its coverage), the per-pixel ground truth (defect instance with
 // the largest coverage, camera-frame depth and surface at the pixel centre), and the ToF-like depth image.
 #pragma once
-#include <opencv2/core.hpp>
-
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "defects.h"

@@ -60,13 +60,15 @@ Scene abutment(const std::string& preset, double length, double height, double f
   const double wallH = height - footHeight;
   // Wall left and right of the pilaster (one surface each, so no surface is hidden behind another).
   sc.surfaces.push_back(rect(0, "wall-left", Vector3d(0, footHeight, 0), X, Y, pilX, wallH));
-  sc.surfaces.push_back(rect(1, "wall-right", Vector3d(pilX + pilWidth, footHeight, 0), X, Y, length - pilX - pilWidth, wallH));
+  sc.surfaces.push_back(
+      rect(1, "wall-right", Vector3d(pilX + pilWidth, footHeight, 0), X, Y, length - pilX - pilWidth, wallH));
   sc.surfaces.push_back(rect(2, "pilaster-front", Vector3d(pilX, footHeight, pilDepth), X, Y, pilWidth, wallH));
   // Pilaster sides: the left side faces -X, the right side faces +X.
   sc.surfaces.push_back(rect(3, "pilaster-left", Vector3d(pilX, footHeight, 0), Z, Y, pilDepth, wallH));
   sc.surfaces.back().u = Z;
   sc.surfaces.back().v = Y;  // Z x Y = -X
-  sc.surfaces.push_back(rect(4, "pilaster-right", Vector3d(pilX + pilWidth, footHeight, pilDepth), -Z, Y, pilDepth, wallH));
+  sc.surfaces.push_back(
+      rect(4, "pilaster-right", Vector3d(pilX + pilWidth, footHeight, pilDepth), -Z, Y, pilDepth, wallH));
   // Footing: top (facing +Y) and front (facing +Z).
   sc.surfaces.push_back(rect(5, "footing-top", Vector3d(0, footHeight, footDepth), X, -Z, length, footDepth));
   sc.surfaces.push_back(rect(6, "footing-front", Vector3d(0, 0, footDepth), X, Y, length, footHeight));
@@ -84,13 +86,14 @@ Scene makeScene(const std::string& preset) {
     // the back of the footing top at 35-45 degrees; the footing front is below its field of view.
     sc.cameraHeight = 900;
     sc.inspected = {{0, 150, 100, 3050, 950}, {1, 150, 100, 3050, 950}, {2, 60, 100, 540, 950},
-                    {3, 40, 100, 260, 950},  {4, 40, 100, 260, 950},  {5, 200, 220, 6800, 380}};
+                    {3, 40, 100, 260, 950},   {4, 40, 100, 260, 950},   {5, 200, 220, 6800, 380}};
     return sc;
   }
   if (preset == "ci") {
     Scene sc = abutment(preset, 2400, 1800, 300, 250, 1100, 300, 200);
     sc.cameraHeight = 700;
-    sc.inspected = {{0, 100, 100, 1000, 700}, {1, 100, 100, 900, 700}, {2, 30, 100, 270, 700}, {5, 200, 160, 2200, 240}};
+    sc.inspected = {
+        {0, 100, 100, 1000, 700}, {1, 100, 100, 900, 700}, {2, 30, 100, 270, 700}, {5, 200, 160, 2200, 240}};
     return sc;
   }
   if (preset == "diaphragm") {
@@ -103,12 +106,13 @@ Scene makeScene(const std::string& preset) {
     sc.length = L;
     sc.cameraHeight = 1000;
     sc.surfaces.push_back(rect(0, "diaphragm", Vector3d(0, 0, 0), X, Y, W, H));
-    sc.surfaces.back().openings.push_back({800, 700, 1400, 1300});  // duct / access opening
+    sc.surfaces.back().openings.push_back({800, 700, 1400, 1300});                // duct / access opening
     sc.surfaces.push_back(rect(1, "side-left", Vector3d(0, 0, L), -Z, Y, L, H));  // (-Z) x Y = +X
     sc.surfaces.push_back(rect(2, "side-right", Vector3d(W, 0, 0), Z, Y, L, H));  // Z x Y = -X
     sc.surfaces.push_back(rect(3, "ceiling", Vector3d(0, H, 0), X, Z, W, L));     // X x Z = -Y
     sc.surfaces.push_back(rect(4, "floor", Vector3d(0, 0, L), X, -Z, W, L));      // X x -Z = +Y
-    sc.inspected = {{0, 150, 300, 2050, 1800}, {1, 400, 300, 4200, 1800}, {2, 800, 300, 4600, 1800}, {3, 300, 800, 1900, 4200}};
+    sc.inspected = {
+        {0, 150, 300, 2050, 1800}, {1, 400, 300, 4200, 1800}, {2, 800, 300, 4600, 1800}, {3, 300, 800, 1900, 4200}};
     return sc;
   }
   throw std::invalid_argument("unknown preset '" + preset + "' (expected abutment, diaphragm or ci)");

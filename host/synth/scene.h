@@ -5,7 +5,6 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,7 +54,8 @@ struct Scene {
   double faceZ(double x) const;
 
   // Nearest front-facing surface hit by the ray origin + d * dir (dir unit), d > minDistance.
-  std::optional<Hit> intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double minDistance = 1e-6) const;
+  std::optional<Hit> intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                               double minDistance = 1e-6) const;
 };
 
 // Presets: "abutment" (wall, footing step, pilaster), "diaphragm" (box-girder interior with a duct opening),

@@ -8,21 +8,21 @@
 namespace dm::synth {
 
 struct DepthNoise {
-  double baseMm = 0.5;       // sigma(z) = baseMm + relative * z: 1.0 mm at 0.5 m, 1.5 mm at 1 m
+  double baseMm = 0.5;  // sigma(z) = baseMm + relative * z: 1.0 mm at 0.5 m, 1.5 mm at 1 m
   double relative = 0.001;
-  double minRangeMm = 250;   // closer or farther: invalid (0)
+  double minRangeMm = 250;  // closer or farther: invalid (0)
   double maxRangeMm = 2880;
   double maxIncidenceDeg = 80;  // grazing beyond this: invalid
-  double dropout = 0.003;    // random invalid pixels
-  double edgeJumpMm = 30;    // samples of one pixel spread more than this: a mixed pixel
-  double edgeMixed = 0.5;    // mixed pixels: this fraction report the mean of what they saw, the rest 0
+  double dropout = 0.003;       // random invalid pixels
+  double edgeJumpMm = 30;       // samples of one pixel spread more than this: a mixed pixel
+  double edgeMixed = 0.5;       // mixed pixels: this fraction report the mean of what they saw, the rest 0
 };
 
 struct Sensor {
   geom::Camera rgb, depth;
   geom::Pose depthToRgb;  // p_rgb = R * p_depth + t (mm)
   DepthNoise noise;
-  int rgbSamples = 8;     // supersampling near defects and depth edges: rgbSamples^2 rays per pixel
+  int rgbSamples = 8;  // supersampling near defects and depth edges: rgbSamples^2 rays per pixel
 };
 
 Sensor femtoBoltLike(int rgbWidth = 3840, int rgbHeight = 2160, int depthWidth = 512, int depthHeight = 512);

@@ -1,7 +1,6 @@
 #include "synth.h"
 
-#include <opencv2/imgcodecs.hpp>
-#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -9,11 +8,11 @@
 #include <fstream>
 #include <iomanip>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
-
-#include <unistd.h>
 
 #include "classes.h"
 #include "render.h"
@@ -42,8 +41,8 @@ void writeImage(const fs::path& p, const cv::Mat& m) {
 }
 
 json cameraJson(const geom::Camera& c) {
-  return {{"model", "opencv"}, {"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy},
-          {"cx", c.cx}, {"cy", c.cy}, {"distortion", c.dist}};
+  return {{"model", "opencv"}, {"width", c.width}, {"height", c.height}, {"fx", c.fx},
+          {"fy", c.fy},        {"cx", c.cx},       {"cy", c.cy},         {"distortion", c.dist}};
 }
 
 json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -58,26 +57,30 @@ std::string num(double v) {
 void writeColmapText(const fs::path& dir, const geom::Camera& c, const std::vector<geom::Pose>& poses) {
   fs::create_directories(dir);
   std::ostringstream cams;
-  cams << "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of cameras: 1\n";
-  cams << "1 FULL_OPENCV " << c.width << ' ' << c.height << ' ' << num(c.fx) << ' ' << num(c.fy) << ' ' << num(c.cx + 0.5)
-       << ' ' << num(c.cy + 0.5);
+  cams << "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of "
+          "cameras: 1\n";
+  cams << "1 FULL_OPENCV " << c.width << ' ' << c.height << ' ' << num(c.fx) << ' ' << num(c.fy) << ' '
+       << num(c.cx + 0.5) << ' ' << num(c.cy + 0.5);
   for (double d : c.dist) cams << ' ' << num(d);
   cams << '\n';
   writeText(dir / "cameras.txt", cams.str());
   std::ostringstream im;
   im << "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-        "#   POINTS2D[] as (X, Y, POINT3D_ID)\n# Number of images: " << poses.size() << ", mean observations per image: 0\n";
+        "#   POINTS2D[] as (X, Y, POINT3D_ID)\n# Number of images: "
+     << poses.size() << ", mean observations per image: 0\n";
   for (std::size_t i = 0; i < poses.size(); ++i) {
     Eigen::Quaterniond q(poses[i].R);
     q.normalize();
     if (q.w() < 0) q.coeffs() *= -1;
-    im << i + 1 << ' ' << num(q.w()) << ' ' << num(q.x()) << ' ' << num(q.y()) << ' ' << num(q.z()) << ' ' << num(poses[i].t.x())
-       << ' ' << num(poses[i].t.y()) << ' ' << num(poses[i].t.z()) << " 1 " << frameName(static_cast<int>(i)) << ".png\n\n";
+    im << i + 1 << ' ' << num(q.w()) << ' ' << num(q.x()) << ' ' << num(q.y()) << ' ' << num(q.z()) << ' '
+       << num(poses[i].t.x()) << ' ' << num(poses[i].t.y()) << ' ' << num(poses[i].t.z()) << " 1 "
+       << frameName(static_cast<int>(i)) << ".png\n\n";
   }
   writeText(dir / "images.txt", im.str());
-  writeText(dir / "points3D.txt", "# 3D point list with one line of data per point:\n"
-                                  "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
-                                  "# Number of points: 0, mean track length: 0\n");
+  writeText(dir / "points3D.txt",
+            "# 3D point list with one line of data per point:\n"
+            "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
+            "# Number of points: 0, mean track length: 0\n");
 }
 
 // TUM RGB-D trajectory: timestamp tx ty tz qx qy qz qw, camera->world, metres.
@@ -90,7 +93,8 @@ std::string tumTrajectory(const std::vector<geom::Pose>& poses, double fps) {
     q.normalize();
     if (q.w() < 0) q.coeffs() *= -1;
     s << std::fixed << std::setprecision(6) << i / fps << ' ' << std::setprecision(9) << cw.t.x() / 1000 << ' '
-      << cw.t.y() / 1000 << ' ' << cw.t.z() / 1000 << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w() << '\n';
+      << cw.t.y() / 1000 << ' ' << cw.t.z() / 1000 << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' ' << q.w()
+      << '\n';
   }
   return s.str();
 }
@@ -104,26 +108,42 @@ json gtJson(const SynthOptions& o, const World& w, const Sensor& sensor) {
   j["seed"] = o.seed;
   j["trajectory"] = o.trajectory.kind;
   j["crack_reflectance"] = Texture::kCrackReflectance;
-  j["depth_noise"] = {{"sigma_base_mm", sensor.noise.baseMm}, {"sigma_relative", sensor.noise.relative},
-                      {"min_range_mm", sensor.noise.minRangeMm}, {"max_range_mm", sensor.noise.maxRangeMm},
-                      {"max_incidence_deg", sensor.noise.maxIncidenceDeg}, {"dropout", sensor.noise.dropout}};
+  j["depth_noise"] = {{"sigma_base_mm", sensor.noise.baseMm},
+                      {"sigma_relative", sensor.noise.relative},
+                      {"min_range_mm", sensor.noise.minRangeMm},
+                      {"max_range_mm", sensor.noise.maxRangeMm},
+                      {"max_incidence_deg", sensor.noise.maxIncidenceDeg},
+                      {"dropout", sensor.noise.dropout}};
   const DetectorOptions& d = o.detector;
-  j["detector"] = {{"input_size", d.inputSize}, {"systematic_miss", d.systematicMiss}, {"detect_prob", d.detectProb},
-                   {"size_half_px", d.sizeHalfPx}, {"angle_exponent", d.angleExponent}, {"min_visible", d.minVisible},
-                   {"dilate_px", d.dilatePx}, {"jitter_px", d.jitterPx}, {"confusion", d.confusion},
-                   {"distractor_rate", d.distractorRate}, {"random_fp_per_image", d.randomFpPerImage}};
+  j["detector"] = {{"input_size", d.inputSize},
+                   {"systematic_miss", d.systematicMiss},
+                   {"detect_prob", d.detectProb},
+                   {"size_half_px", d.sizeHalfPx},
+                   {"angle_exponent", d.angleExponent},
+                   {"min_visible", d.minVisible},
+                   {"dilate_px", d.dilatePx},
+                   {"jitter_px", d.jitterPx},
+                   {"confusion", d.confusion},
+                   {"distractor_rate", d.distractorRate},
+                   {"random_fp_per_image", d.randomFpPerImage}};
   j["class_names"] = kClassNames;
   for (const Surface& f : w.scene.surfaces) {
-    json s = {{"id", f.id}, {"name", f.name}, {"origin", vec(f.origin)}, {"u", vec(f.u)}, {"v", vec(f.v)},
-              {"normal", vec(f.normal())}, {"width_mm", f.width}, {"height_mm", f.height}, {"openings", json::array()}};
+    json s = {{"id", f.id},          {"name", f.name},        {"origin", vec(f.origin)},
+              {"u", vec(f.u)},       {"v", vec(f.v)},         {"normal", vec(f.normal())},
+              {"width_mm", f.width}, {"height_mm", f.height}, {"openings", json::array()}};
     for (const Opening& op : f.openings) s["openings"].push_back({op.s0, op.t0, op.s1, op.t1});
     j["surfaces"].push_back(s);
   }
   j["defects"] = json::array();
   for (const Defect& df : w.defects) {
     const Surface& f = w.scene.surfaces[df.surface];
-    json e = {{"id", df.id}, {"class", df.cls}, {"class_name", kClassNames[df.cls]}, {"surface", df.surface},
-              {"shape", df.shape}, {"group", df.group}, {"kind", df.isCrack() ? "polyline" : "polygon"}};
+    json e = {{"id", df.id},
+              {"class", df.cls},
+              {"class_name", kClassNames[df.cls]},
+              {"surface", df.surface},
+              {"shape", df.shape},
+              {"group", df.group},
+              {"kind", df.isCrack() ? "polyline" : "polygon"}};
     for (const auto& p : df.points) {
       e["surface_points"].push_back({p.x(), p.y()});
       e["points_3d"].push_back(vec(f.point(p.x(), p.y())));
@@ -159,8 +179,11 @@ json datasetJson(const SynthOptions& o, const Sensor& s, int frames) {
   j["source"] = {{"generator", "defectmap synth"}, {"preset", o.preset}, {"seed", o.seed}};
   for (int i = 0; i < frames; ++i) {
     const std::string n = frameName(i);
-    j["frames"].push_back({{"name", n}, {"rgb", "rgb/" + n + ".png"}, {"depth", "depth/" + n + ".png"},
-                           {"masks", "masks/" + n + ".txt"}, {"label_map", "masks/" + n + ".png"}});
+    j["frames"].push_back({{"name", n},
+                           {"rgb", "rgb/" + n + ".png"},
+                           {"depth", "depth/" + n + ".png"},
+                           {"masks", "masks/" + n + ".txt"},
+                           {"label_map", "masks/" + n + ".png"}});
   }
   return j;
 }
@@ -192,14 +215,16 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
   if (fs::exists(out)) {
     if (!o.force) throw std::runtime_error(out.string() + " exists; pass --force to replace it");
     if (!fs::exists(out / "gt.json"))
-      throw std::runtime_error(out.string() + " exists and is not a defectmap synth folder (no gt.json); not replacing it");
+      throw std::runtime_error(out.string() +
+                               " exists and is not a defectmap synth folder (no gt.json); not replacing it");
   }
   std::mt19937_64 rng(o.seed * 0x2545F4914F6CDD1Dull + 1);
   Scene scene = makeScene(o.preset);
   auto defects = generateDefects(scene, defaultPlan(o.preset), rng);
   const auto poses = makeTrajectory(scene, o.trajectory, rng);
   std::vector<double> exposure;
-  for (std::size_t i = 0; i < poses.size(); ++i) exposure.push_back(std::uniform_real_distribution<double>(0.85, 1.15)(rng));
+  for (std::size_t i = 0; i < poses.size(); ++i)
+    exposure.push_back(std::uniform_real_distribution<double>(0.85, 1.15)(rng));
   const World world(std::move(scene), std::move(defects), o.seed);
   const Sensor sensor = makeSensor(o);
   const RayTable rgbRays = makeRayTable(sensor.rgb, 1);
@@ -252,10 +277,14 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
     const DetectorStats st = detectorStats(static_cast<int>(world.defects.size()), logs);
     gt["detector_stats"] = {
         {"note", "defect-level proxy from the simulator's bookkeeping; the pipeline's eval measures the real figures"},
-        {"ground_truth", st.groundTruth}, {"detected_in_some_view", st.detectedAnywhere},
-        {"distractor_clusters", st.distractorClusters}, {"random_false_positives", st.randomFalsePositives},
-        {"precision_without_voting", st.precisionNoVote}, {"recall_without_voting", st.recallNoVote},
-        {"precision_with_voting", st.precisionVote}, {"recall_with_voting", st.recallVote}};
+        {"ground_truth", st.groundTruth},
+        {"detected_in_some_view", st.detectedAnywhere},
+        {"distractor_clusters", st.distractorClusters},
+        {"random_false_positives", st.randomFalsePositives},
+        {"precision_without_voting", st.precisionNoVote},
+        {"recall_without_voting", st.recallNoVote},
+        {"precision_with_voting", st.precisionVote},
+        {"recall_with_voting", st.recallVote}};
     summaryStats = st;
     writeText(tmp / "gt.json", gt.dump(1) + "\n");
     writeColmapText(tmp / "gt_sparse", sensor.rgb, poses);

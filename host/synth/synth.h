@@ -24,14 +24,14 @@ namespace dm::synth {
 struct SynthOptions {
   std::string preset = "ci";
   std::uint64_t seed = 0;
-  TrajectoryOptions trajectory;  // frames 0: the preset's default
+  TrajectoryOptions trajectory;         // frames 0: the preset's default
   int rgbWidth = 0, rgbHeight = 0;      // 0: the preset's default
   int depthWidth = 0, depthHeight = 0;  // 0: the preset's default
   int rgbSamples = 8;                   // supersampling side near defects and edges
   DetectorOptions detector;
   DepthNoise depthNoise;
-  int threads = 0;                      // 0: all cores
-  bool force = false;                   // replace an existing synth output folder
+  int threads = 0;     // 0: all cores
+  bool force = false;  // replace an existing synth output folder
 };
 
 struct SynthSummary {
@@ -48,6 +48,7 @@ using Progress = std::function<void(int done, int total)>;
 SynthOptions withPresetDefaults(SynthOptions o);
 Sensor makeSensor(const SynthOptions& resolved);
 
-SynthSummary generateDataset(const SynthOptions& options, const std::filesystem::path& out, const Progress& progress = {});
+SynthSummary generateDataset(const SynthOptions& options, const std::filesystem::path& out,
+                             const Progress& progress = {});
 
 }  // namespace dm::synth

@@ -44,7 +44,8 @@ double valueNoise(double x, double y, std::uint32_t seed) {
   return (a + (b - a) * tx) + ((c + (d - c) * tx) - (a + (b - a) * tx)) * ty;
 }
 
-Texture::Texture(const Scene& scene, std::uint64_t seed) : scene_(scene), seed_(static_cast<std::uint32_t>(seed * 2654435761u + 17)) {
+Texture::Texture(const Scene& scene, std::uint64_t seed)
+    : scene_(scene), seed_(static_cast<std::uint32_t>(seed * 2654435761u + 17)) {
   std::mt19937_64 rng(seed ^ 0x7E57u);
   std::uniform_real_distribution<double> u(0, 1);
   for (std::size_t i = 0; i < scene.surfaces.size(); ++i) tone_.push_back(0.52 + 0.08 * u(rng));
@@ -54,14 +55,17 @@ Texture::Texture(const Scene& scene, std::uint64_t seed) : scene_(scene), seed_(
     const int stains = 1 + static_cast<int>(u(rng) * 3);
     for (int k = 0; k < stains; ++k) {
       const Vector2d c(band.s0 + u(rng) * (band.s1 - band.s0), band.t0 + u(rng) * (band.t1 - band.t0));
-      distractors_.push_back({Distractor::Stain, band.surface, c, Vector2d(60 + 240 * u(rng), 40 + 160 * u(rng)), u(rng) * kPi});
+      distractors_.push_back(
+          {Distractor::Stain, band.surface, c, Vector2d(60 + 240 * u(rng), 40 + 160 * u(rng)), u(rng) * kPi});
     }
     // Formwork joints (vertical every 1200 mm, horizontal every 600 mm) and tie holes, on vertical faces.
     if (std::abs(f.v.y()) < 0.9 || f.width < 400) continue;
     for (double s = 1200; s < f.width; s += 1200)
-      if (s > band.s0 && s < band.s1) distractors_.push_back({Distractor::Joint, band.surface, Vector2d(s, band.t0), Vector2d(s, band.t1)});
+      if (s > band.s0 && s < band.s1)
+        distractors_.push_back({Distractor::Joint, band.surface, Vector2d(s, band.t0), Vector2d(s, band.t1)});
     for (double t = 600; t < f.height; t += 600)
-      if (t > band.t0 && t < band.t1) distractors_.push_back({Distractor::Joint, band.surface, Vector2d(band.s0, t), Vector2d(band.s1, t)});
+      if (t > band.t0 && t < band.t1)
+        distractors_.push_back({Distractor::Joint, band.surface, Vector2d(band.s0, t), Vector2d(band.s1, t)});
     for (double s = 600; s < f.width; s += 1200)
       for (double t = 300; t < f.height; t += 600)
         if (s > band.s0 && s < band.s1 && t > band.t0 && t < band.t1)
@@ -72,16 +76,17 @@ Texture::Texture(const Scene& scene, std::uint64_t seed) : scene_(scene), seed_(
 Vector3d Texture::concrete(int surface, double s, double t) const {
   const std::uint32_t sd = seed_ + 7919u * static_cast<std::uint32_t>(surface);
   double g = tone_[surface];
-  g += 0.14 * (fbm(s / 600, t / 600, sd, 3) - 0.5);   // mottling
+  g += 0.14 * (fbm(s / 600, t / 600, sd, 3) - 0.5);  // mottling
   g += 0.07 * (valueNoise(s / 45, t / 45, sd + 11) - 0.5);
-  g += 0.10 * (valueNoise(s / 5, t / 5, sd + 23) - 0.5);  // fine grain
+  g += 0.10 * (valueNoise(s / 5, t / 5, sd + 23) - 0.5);      // fine grain
   g += 0.06 * (valueNoise(s / 0.8, t / 0.8, sd + 29) - 0.5);  // sand grain, visible at 4K
   // Aggregate and sand: at most one irregular spot per cell, at two scales (3 mm and 9 mm cells), jittered
   // positions, radii and tones, so no grid shows.
   for (int layer = 0; layer < 2; ++layer) {
     const double cell = layer == 0 ? 3.0 : 9.0;
     const std::uint32_t ls = sd + 31 + 1000u * static_cast<std::uint32_t>(layer);
-    const auto cx = static_cast<std::int64_t>(std::floor(s / cell)), cy = static_cast<std::int64_t>(std::floor(t / cell));
+    const auto cx = static_cast<std::int64_t>(std::floor(s / cell)),
+               cy = static_cast<std::int64_t>(std::floor(t / cell));
     if (u01(hash3(cx, cy, ls)) > (layer == 0 ? 0.45 : 0.6)) continue;
     const double rmax = (layer == 0 ? 0.22 : 0.3) * cell;
     const double r = rmax * (0.35 + 0.65 * u01(hash3(cx, cy, ls + 3)));
@@ -97,7 +102,8 @@ Vector3d Texture::concrete(int surface, double s, double t) const {
   {
     const auto cx = static_cast<std::int64_t>(std::floor(s / 30)), cy = static_cast<std::int64_t>(std::floor(t / 30));
     if (u01(hash3(cx, cy, sd + 53)) < 0.12) {
-      const double px = (cx + 0.2 + 0.6 * u01(hash3(cx, cy, sd + 59))) * 30, py = (cy + 0.2 + 0.6 * u01(hash3(cx, cy, sd + 61))) * 30;
+      const double px = (cx + 0.2 + 0.6 * u01(hash3(cx, cy, sd + 59))) * 30,
+                   py = (cy + 0.2 + 0.6 * u01(hash3(cx, cy, sd + 61))) * 30;
       const double r = 0.8 + 1.7 * u01(hash3(cx, cy, sd + 67));
       if ((s - px) * (s - px) + (t - py) * (t - py) < r * r) g *= 0.45;
     }
@@ -105,8 +111,10 @@ Vector3d Texture::concrete(int surface, double s, double t) const {
   const Surface& f = scene_.surfaces[surface];
   if (std::abs(f.v.y()) > 0.9 && f.width >= 400) {  // formwork marks on vertical faces
     const double js = std::abs(std::remainder(s, 1200.0)), jt = std::abs(std::remainder(t, 600.0));
-    if (js < 2.0 || jt < 2.0) g -= 0.07;
-    else if (js < 3.0 || jt < 3.0) g += 0.04;
+    if (js < 2.0 || jt < 2.0)
+      g -= 0.07;
+    else if (js < 3.0 || jt < 3.0)
+      g += 0.04;
     const double hs = std::remainder(s - 600, 1200.0), ht = std::remainder(t - 300, 600.0);
     if (hs * hs + ht * ht < 121) g *= 0.5;
   }

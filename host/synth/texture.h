@@ -3,7 +3,6 @@
 // seed: a pure function of (surface, s, t). Albedo is linear RGB in [0, 1].
 #pragma once
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <vector>
 

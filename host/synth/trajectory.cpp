@@ -37,16 +37,20 @@ std::vector<Pass> passes(const Scene& sc) {
             {Vector3d(350, h, 0), Vector3d(W - 350, h, 0), Vector3d(0, 0, -1), 0.2}};
   }
   const double margin = 350;
-  return {{Vector3d(margin, sc.cameraHeight, 0), Vector3d(sc.length - margin, sc.cameraHeight, 0), Vector3d(0, 0, -1), 1.0}};
+  return {{Vector3d(margin, sc.cameraHeight, 0), Vector3d(sc.length - margin, sc.cameraHeight, 0), Vector3d(0, 0, -1),
+           1.0}};
 }
 
 // Camera centre at parameter u of a pass, `standoff` in front of the face it looks at.
 Vector3d centreAt(const Scene& sc, const Pass& p, double u, double standoff) {
   Vector3d c = p.a + u * (p.b - p.a);
   if (sc.preset == "diaphragm") {
-    if (p.ahead.x() < 0) c.x() = standoff;                          // facing the left wall at X = 0
-    else if (p.ahead.x() > 0) c.x() = sc.surfaces[0].width - standoff;  // the right wall at X = W
-    else c.z() = standoff;                                          // the diaphragm at Z = 0
+    if (p.ahead.x() < 0)
+      c.x() = standoff;  // facing the left wall at X = 0
+    else if (p.ahead.x() > 0)
+      c.x() = sc.surfaces[0].width - standoff;  // the right wall at X = W
+    else
+      c.z() = standoff;  // the diaphragm at Z = 0
   } else {
     c.z() = sc.faceZ(c.x()) + standoff;
   }

@@ -14,10 +14,10 @@ namespace dm::synth {
 
 struct TrajectoryOptions {
   std::string kind = "robot";
-  int frames = 0;              // 0: the preset's default
-  double standoffMin = 500;    // mm
-  double standoffMax = 700;    // mm
-  double tiltDeg = 22;         // robot: up and down tilt
+  int frames = 0;            // 0: the preset's default
+  double standoffMin = 500;  // mm
+  double standoffMax = 700;  // mm
+  double tiltDeg = 22;       // robot: up and down tilt
 };
 
 int defaultFrames(const std::string& preset, const std::string& kind);

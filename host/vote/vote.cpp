@@ -48,7 +48,8 @@ Batch pack(std::span<const View> views, const VoteOptions& o) {
     const std::size_t words = (v.mask.size() + 1) / 2;
     const std::size_t first = b.maskWords.size();
     b.maskWords.resize(first + words, 0);
-    for (std::size_t k = 0; k < v.mask.size(); ++k) b.maskWords[first + k / 2] |= std::uint32_t(v.mask[k]) << (16 * (k & 1));
+    for (std::size_t k = 0; k < v.mask.size(); ++k)
+      b.maskWords[first + k / 2] |= std::uint32_t(v.mask[k]) << (16 * (k & 1));
     b.depths.insert(b.depths.end(), v.depth.begin(), v.depth.end());
   }
   if (b.depths.empty()) b.depths.push_back(0);  // never an empty binding
@@ -56,14 +57,18 @@ Batch pack(std::span<const View> views, const VoteOptions& o) {
   return b;
 }
 
-std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::vec4> points, std::span<const std::uint32_t> offsetsIn,
-                                   std::span<const std::uint32_t> trackViews, std::span<const View> views, const VoteOptions& o) {
+std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::vec4> points,
+                                   std::span<const std::uint32_t> offsetsIn, std::span<const std::uint32_t> trackViews,
+                                   std::span<const View> views, const VoteOptions& o) {
   std::vector<std::uint32_t> noTracks;
   if (offsetsIn.empty()) noTracks.assign(points.size() + 1, 0);
-  const std::span<const std::uint32_t> offsets = offsetsIn.empty() ? std::span<const std::uint32_t>(noTracks) : offsetsIn;
-  if (offsets.size() != points.size() + 1) throw std::invalid_argument("vote: track offsets must have one entry more than points");
+  const std::span<const std::uint32_t> offsets =
+      offsetsIn.empty() ? std::span<const std::uint32_t>(noTracks) : offsetsIn;
+  if (offsets.size() != points.size() + 1)
+    throw std::invalid_argument("vote: track offsets must have one entry more than points");
   const std::uint32_t dummyTrack = 0;
-  const std::span<const std::uint32_t> tracks = trackViews.empty() ? std::span<const std::uint32_t>(&dummyTrack, 1) : trackViews;
+  const std::span<const std::uint32_t> tracks =
+      trackViews.empty() ? std::span<const std::uint32_t>(&dummyTrack, 1) : trackViews;
   std::vector<std::uint32_t> counts(points.size() * iface::PV_COUNTS, 0);
   std::unique_ptr<engine::ProjectVote> gpu;
   if (ctx) {
@@ -79,17 +84,20 @@ std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::
     while (last < views.size()) {
       const std::uint64_t m = (views[last].mask.size() + 1) / 2 * 4, d = views[last].depth.size_bytes();
       if (m > range || d > range)
-        throw std::invalid_argument("view " + std::to_string(views[last].globalIndex) + ": its " + (m > range ? "mask" : "depth map") +
-                                    " of " + std::to_string(m > range ? m : d) + " bytes exceeds one storage binding (" +
-                                    std::to_string(range) + " bytes on this device); vote on reduced-resolution masks and depth");
+        throw std::invalid_argument("view " + std::to_string(views[last].globalIndex) + ": its " +
+                                    (m > range ? "mask" : "depth map") + " of " + std::to_string(m > range ? m : d) +
+                                    " bytes exceeds one storage binding (" + std::to_string(range) +
+                                    " bytes on this device); vote on reduced-resolution masks and depth");
       if (last > first && (maskBytes + m > cap || depthBytes + d > cap)) break;
       maskBytes += m;
       depthBytes += d;
       ++last;
     }
     const Batch b = pack(views.subspan(first, last - first), o);
-    if (gpu) gpu->addBatch(b.records, b.maskWords, b.depths);
-    else ref::projectVote(points, offsets, tracks, b.records, b.maskWords, b.depths, counts);
+    if (gpu)
+      gpu->addBatch(b.records, b.maskWords, b.depths);
+    else
+      ref::projectVote(points, offsets, tracks, b.records, b.maskWords, b.depths, counts);
     first = last;
   }
   if (gpu) counts = gpu->counts();

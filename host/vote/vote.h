@@ -29,7 +29,7 @@ struct View {
 };
 
 struct VoteOptions {
-  float depthTolAbs = 15;     // depth test: |z - d| <= depthTolAbs + depthTolRel * z (mm)
+  float depthTolAbs = 15;  // depth test: |z - d| <= depthTolAbs + depthTolRel * z (mm)
   float depthTolRel = 0.02f;
   double tau1 = 0.5, tau2 = 0.5;
   std::uint64_t batchBytes = 256ull << 20;  // masks (and, separately, depths) per batch at most; also capped by
@@ -51,12 +51,14 @@ struct PointVotes {
 
 // Runs the kernel over all views in batches under options.batchBytes; ctx == nullptr runs the reference.
 // Tracks: CSR offsets (points + 1) and ascending global view indices; empty offsets: no point is tracked.
-std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::vec4> points, std::span<const std::uint32_t> trackOffsets,
-                                   std::span<const std::uint32_t> trackViews, std::span<const View> views, const VoteOptions& options);
+std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::vec4> points,
+                                   std::span<const std::uint32_t> trackOffsets,
+                                   std::span<const std::uint32_t> trackViews, std::span<const View> views,
+                                   const VoteOptions& options);
 
 struct Labels {
-  std::vector<int> cls;           // per point: class 0..8, or -1 (not a defect point, or inconsistently classified)
-  std::vector<float> vd, vc;      // the ratios (vc of the chosen class; 0 where not observed)
+  std::vector<int> cls;       // per point: class 0..8, or -1 (not a defect point, or inconsistently classified)
+  std::vector<float> vd, vc;  // the ratios (vc of the chosen class; 0 where not observed)
 };
 Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2);
 

@@ -25,11 +25,11 @@ DM_CONST uint AREA_LOCAL_SIZE_DEFAULT = 256u;
 DM_CONST uint AREA_ITEMS_PER_THREAD = 32u;
 
 struct AreaParams {
-  uint width;          // image width (pixels), for the bounding box
-  uint chunk_first;    // linear index of the chunk's first pixel; even, so raster words align
-  uint chunk_count;    // pixels in this chunk
-  uint class_mask;     // a pixel is in the region when (bitmask & class_mask) != 0
-  uint use_labels;     // 0: labels ignored; 1: also require label == label_id
+  uint width;        // image width (pixels), for the bounding box
+  uint chunk_first;  // linear index of the chunk's first pixel; even, so raster words align
+  uint chunk_count;  // pixels in this chunk
+  uint class_mask;   // a pixel is in the region when (bitmask & class_mask) != 0
+  uint use_labels;   // 0: labels ignored; 1: also require label == label_id
   int label_id;
   uint groups_x;       // work groups per row of the dispatch grid (group = y * groups_x + x)
   uint partial_first;  // index of this chunk's first partial in the partials buffer
@@ -66,9 +66,9 @@ struct AreaQuery {
   std::int32_t label = 0;
 };
 struct AreaResult {
-  double sum = 0;                  // Σ finite map values over the region
-  std::uint64_t count = 0;         // region pixels
-  std::uint64_t validCount = 0;    // region pixels with a finite value
+  double sum = 0;                                            // Σ finite map values over the region
+  std::uint64_t count = 0;                                   // region pixels
+  std::uint64_t validCount = 0;                              // region pixels with a finite value
   int minX = INT_MAX, minY = INT_MAX, maxX = -1, maxY = -1;  // inclusive bounding box; empty: as here
   bool empty() const { return count == 0; }
 };

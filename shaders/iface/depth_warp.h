@@ -20,9 +20,9 @@
 
 DM_IFACE_BEGIN
 // project
-DM_CONST uint DWP_BIND_DEPTH = 0u;   // uint[(n+1)/2]: 16-bit depth units, pixel 2k in the low half
-DM_CONST uint DWP_BIND_RAYS = 1u;    // vec2[n]: undistorted normalized ray (x, y) per depth pixel; NaN = none
-DM_CONST uint DWP_BIND_VERTS = 2u;   // vec4[n]: (u, v, z mm, 1 valid / 0 invalid) in the output RGB image
+DM_CONST uint DWP_BIND_DEPTH = 0u;  // uint[(n+1)/2]: 16-bit depth units, pixel 2k in the low half
+DM_CONST uint DWP_BIND_RAYS = 1u;   // vec2[n]: undistorted normalized ray (x, y) per depth pixel; NaN = none
+DM_CONST uint DWP_BIND_VERTS = 2u;  // vec4[n]: (u, v, z mm, 1 valid / 0 invalid) in the output RGB image
 DM_CONST uint DWP_BINDING_COUNT = 3u;
 // raster
 DM_CONST uint DWR_BIND_VERTS = 0u;   // vec4[n]
@@ -38,24 +38,24 @@ DM_CONST uint DWV_BINDING_COUNT = 3u;
 DM_CONST uint DW_LOCAL_SIZE_DEFAULT = 128u;
 DM_CONST int DW_SUBPIXEL_BITS = 4;
 DM_CONST int DW_SUBPIXEL = 1 << DW_SUBPIXEL_BITS;  // vertex snapping: 1/16 pixel
-DM_CONST float DW_MAX_COORD = 1.0e6;      // vertices projected farther out than this are refused
-DM_CONST int DW_MAX_TRIANGLE_PX = 256;    // a triangle's box wider or taller than this is refused
+DM_CONST float DW_MAX_COORD = 1.0e6;               // vertices projected farther out than this are refused
+DM_CONST int DW_MAX_TRIANGLE_PX = 256;             // a triangle's box wider or taller than this is refused
 DM_CONST uint DW_NONE = 0xffffffffu;
 
 struct DepthProjectParams {
-  vec4 r0, r1, r2;       // rows of R (depth -> RGB), w unused
-  vec4 t;                // translation (mm), w = depth scale (mm per depth unit)
-  vec4 intr;             // output RGB camera fx, fy, cx, cy (OpenCV pixel centres)
-  vec4 dist0;            // k1 k2 p1 p2
-  vec4 dist1;            // k3 k4 k5 k6
+  vec4 r0, r1, r2;  // rows of R (depth -> RGB), w unused
+  vec4 t;           // translation (mm), w = depth scale (mm per depth unit)
+  vec4 intr;        // output RGB camera fx, fy, cx, cy (OpenCV pixel centres)
+  vec4 dist0;       // k1 k2 p1 p2
+  vec4 dist1;       // k3 k4 k5 k6
   uint depth_width, depth_height, out_width, out_height;
 };
 
 struct DepthRasterParams {
   uint depth_width, depth_height, out_width, out_height;
-  float edge_abs_mm;     // a triangle whose depths spread more than edge_abs_mm + edge_rel * nearest is refused
+  float edge_abs_mm;  // a triangle whose depths spread more than edge_abs_mm + edge_rel * nearest is refused
   float edge_rel;
-  uint pass;             // 1: keys, 2: winners
+  uint pass;  // 1: keys, 2: winners
   uint groups_x;
 };
 

@@ -13,13 +13,13 @@
 #include "common.h"
 
 DM_IFACE_BEGIN
-DM_CONST uint PV_BIND_POINTS = 0u;        // vec4[N]: x, y, z (mm, world), w unused
-DM_CONST uint PV_BIND_TRACK_OFFSETS = 1u; // uint[N+1]: CSR offsets into track views (equal: no track)
-DM_CONST uint PV_BIND_TRACK_VIEWS = 2u;   // uint[]: global view indices, ascending per point
-DM_CONST uint PV_BIND_VIEWS = 3u;         // ViewRecord[batch]
-DM_CONST uint PV_BIND_MASKS = 4u;         // uint[]: the batch's 16-bit class bitmasks, two per word, each view's at its offset
-DM_CONST uint PV_BIND_DEPTHS = 5u;        // float[]: the batch's aligned depths (mm, 0 = none), each view's at its offset
-DM_CONST uint PV_BIND_COUNTS = 6u;        // uint[N * PV_COUNTS]: accumulated (read, add, write)
+DM_CONST uint PV_BIND_POINTS = 0u;         // vec4[N]: x, y, z (mm, world), w unused
+DM_CONST uint PV_BIND_TRACK_OFFSETS = 1u;  // uint[N+1]: CSR offsets into track views (equal: no track)
+DM_CONST uint PV_BIND_TRACK_VIEWS = 2u;    // uint[]: global view indices, ascending per point
+DM_CONST uint PV_BIND_VIEWS = 3u;          // ViewRecord[batch]
+DM_CONST uint PV_BIND_MASKS = 4u;  // uint[]: the batch's 16-bit class bitmasks, two per word, each view's at its offset
+DM_CONST uint PV_BIND_DEPTHS = 5u;  // float[]: the batch's aligned depths (mm, 0 = none), each view's at its offset
+DM_CONST uint PV_BIND_COUNTS = 6u;  // uint[N * PV_COUNTS]: accumulated (read, add, write)
 DM_CONST uint PV_BINDING_COUNT = 7u;
 DM_CONST uint PV_CLASSES = 9u;
 DM_CONST uint PV_COUNTS = 2u + PV_CLASSES;  // observations, any-defect hits, hits per class
@@ -32,8 +32,8 @@ struct ViewRecord {
   vec4 dist1;       // k3 k4 k5 k6
   uint image_width, image_height, mask_width, mask_height;
   uint depth_width, depth_height, mask_offset, depth_offset;  // offsets in words / floats; depth_width 0: no depth
-  float tol_abs, tol_rel;  // depth-test tolerance (mm, fraction of z)
-  uint global_index;       // the view's index in the whole sequence (what tracks refer to)
+  float tol_abs, tol_rel;                                     // depth-test tolerance (mm, fraction of z)
+  uint global_index;  // the view's index in the whole sequence (what tracks refer to)
   uint pad;
 };
 

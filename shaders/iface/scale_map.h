@@ -20,12 +20,12 @@ DM_CONST uint SM_LOCAL_SIZE_DEFAULT = 128u;
 
 struct ScaleMapParams {
   uint width, height;
-  float fx, fy;          // of the (possibly scaled) RGB camera the depth is aligned to
-  float edge_abs_mm;     // a neighbour farther than edge_abs_mm + edge_rel * d in depth is across an edge
+  float fx, fy;       // of the (possibly scaled) RGB camera the depth is aligned to
+  float edge_abs_mm;  // a neighbour farther than edge_abs_mm + edge_rel * d in depth is across an edge
   float edge_rel;
   uint groups_x;
-  uint step;             // differences over +-step pixels (>= 1): a baseline spanning the depth camera's
-                         // pixel keeps its quantization out of the surface's tilt
+  uint step;  // differences over +-step pixels (>= 1): a baseline spanning the depth camera's
+              // pixel keeps its quantization out of the surface's tilt
 };
 DM_IFACE_END
 

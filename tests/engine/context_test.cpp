@@ -1,12 +1,11 @@
 #include "engine/context.h"
 
+#include <unistd.h>
+
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
-
 #include <filesystem>
 #include <fstream>
-
-#include <unistd.h>
 
 #include "engine/error.h"
 #include "engine/kernels/area_integrate.h"

@@ -2,7 +2,6 @@
 // the tests, so a missing barrier between dependent dispatches is a validation error here).
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
-
 #include <numeric>
 #include <vector>
 
@@ -21,7 +20,8 @@ using Catch::Matchers::ContainsSubstring;
 
 namespace {
 Pipeline copyPipeline(Context& ctx) {
-  return Pipeline(ctx, {"copy", copy_spirv, {Access::Read, Access::Write}, sizeof(CopyParams), {{SPEC_LOCAL_SIZE_X, 64}}});
+  return Pipeline(ctx,
+                  {"copy", copy_spirv, {Access::Read, Access::Write}, sizeof(CopyParams), {{SPEC_LOCAL_SIZE_X, 64}}});
 }
 }  // namespace
 

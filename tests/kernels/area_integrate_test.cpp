@@ -7,7 +7,6 @@
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/generators/catch_generators.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
-
 #include <cmath>
 #include <limits>
 
@@ -17,10 +16,10 @@
 #include "support/random_image.h"
 
 using namespace dm;
+using Catch::Matchers::ContainsSubstring;
 using iface::AreaImage;
 using iface::AreaQuery;
 using iface::AreaResult;
-using Catch::Matchers::ContainsSubstring;
 
 namespace {
 
@@ -36,8 +35,8 @@ void checkAgainstRef(engine::AreaIntegrate& gpu, const test::RandomAreaImage& im
   const AreaImage view{im.width, im.height, im.map, im.raster, im.labels};
   const AreaResult r = ref::areaIntegrate(view, q);
   const AreaResult g = gpu.run(view, q);
-  INFO("image " << im.width << "x" << im.height << " class mask 0x" << std::hex << q.classMask << std::dec
-                << " label " << (q.useLabel ? std::to_string(q.label) : "none"));
+  INFO("image " << im.width << "x" << im.height << " class mask 0x" << std::hex << q.classMask << std::dec << " label "
+                << (q.useLabel ? std::to_string(q.label) : "none"));
   CHECK(g.count == r.count);
   CHECK(g.validCount == r.validCount);
   CHECK(g.minX == r.minX);
@@ -109,6 +108,7 @@ TEST_CASE("area_integrate rejects inputs whose sizes disagree", "[kernels][area]
   engine::AreaIntegrate gpu(ctx);
   auto im = test::randomAreaImage(10, 10, 1, 0, 0.5, 2);
   im.raster.pop_back();
-  CHECK_THROWS_WITH(gpu.run({10, 10, im.map, im.raster, {}}, {}), ContainsSubstring("the class raster has 99 values, expected width*height = 10*10 = 100"));
+  CHECK_THROWS_WITH(gpu.run({10, 10, im.map, im.raster, {}}, {}),
+                    ContainsSubstring("the class raster has 99 values, expected width*height = 10*10 = 100"));
   CHECK_THROWS_WITH(ref::areaIntegrate({10, 10, im.map, im.raster, {}}, {}), ContainsSubstring("class raster"));
 }

@@ -4,14 +4,14 @@
 // Raster and resolve decide in integers on the snapped vertices: fed the same vertices, the winners are
 // identical and the interpolated depths within 1e-5 relative. scale_map: sx, sy within 1e-6 relative (one
 // division), the area within 1e-4 relative (float differences of nearly equal points vs double).
-#include <catch2/catch_test_macros.hpp>
+#include "engine/kernels/depth_warp.h"
 
+#include <catch2/catch_test_macros.hpp>
 #include <cmath>
 #include <random>
 
 #include "engine/buffer.h"
 #include "engine/context.h"
-#include "engine/kernels/depth_warp.h"
 #include "engine/kernels/scale_map.h"
 #include "geom/camera.h"
 #include "kernels-ref/depth_warp.h"
@@ -41,18 +41,23 @@ Case randomCase(std::uint32_t seed, int dw, int dh, int rw, int rh) {
   c.depth.dist = {0.03 * u(rng), 0.01 * u(rng), 0, 0, 0, 0, 0, 0};
   c.rgb = geom::Camera::fromFov(rw, rh, 75, 50);
   c.rgb.dist = {0.08 * u(rng), -0.05 * u(rng), 0.001 * u(rng), 0.001 * u(rng), 0.01 * u(rng), 0, 0, 0};
-  c.T.R = (Eigen::AngleAxisd(0.1 * u(rng), Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.1 * u(rng), Eigen::Vector3d::UnitY())).toRotationMatrix();
+  c.T.R = (Eigen::AngleAxisd(0.1 * u(rng), Eigen::Vector3d::UnitX()) *
+           Eigen::AngleAxisd(0.1 * u(rng), Eigen::Vector3d::UnitY()))
+              .toRotationMatrix();
   c.T.t = Eigen::Vector3d(-32 + 5 * u(rng), 2 * u(rng), 2 * u(rng));
   c.image.resize(static_cast<std::size_t>(dw) * dh);
   for (int y = 0; y < dh; ++y)
     for (int x = 0; x < dw; ++x) {
       double z = 600 + 300 * (x - dw / 2.0) / dw + 150 * (y - dh / 2.0) / dh;  // tilted plane, mm
       if (x > dw / 3 && x < dw / 2 && y > dh / 3 && y < 2 * dh / 3) z -= 250;  // a box in front
-      std::uint16_t d = static_cast<std::uint16_t>(std::lround(z * 10));      // 0.1 mm units
+      std::uint16_t d = static_cast<std::uint16_t>(std::lround(z * 10));       // 0.1 mm units
       const std::uint32_t r = rng() % 100;
-      if (r < 3) d = 0;
-      else if (r == 3) d = 1;
-      else if (r == 4) d = 65535;
+      if (r < 3)
+        d = 0;
+      else if (r == 3)
+        d = 1;
+      else if (r == 4)
+        d = 65535;
       c.image[static_cast<std::size_t>(y) * dw + x] = d;
     }
   return c;
@@ -63,8 +68,8 @@ Case randomCase(std::uint32_t seed, int dw, int dh, int rw, int rh) {
 TEST_CASE("depth_warp matches its reference: projection within tolerance, winners identical", "[kernels][depth_warp]") {
   engine::Context& ctx = test::gpu();
   engine::DepthWarp gpu(ctx);
-  for (auto [seed, dw, dh, rw, rh] : {std::tuple{1u, 37, 29, 101, 77}, std::tuple{2u, 64, 48, 320, 181}, std::tuple{3u, 2, 2, 7, 5},
-                                       std::tuple{4u, 129, 97, 640, 361}}) {
+  for (auto [seed, dw, dh, rw, rh] : {std::tuple{1u, 37, 29, 101, 77}, std::tuple{2u, 64, 48, 320, 181},
+                                      std::tuple{3u, 2, 2, 7, 5}, std::tuple{4u, 129, 97, 640, 361}}) {
     const Case c = randomCase(seed, dw, dh, rw, rh);
     const auto pp = scale::projectParams(c.depth, c.rgb, c.T, 0.1);
     const auto rays = scale::rayMap(c.depth);
@@ -103,7 +108,8 @@ TEST_CASE("depth_warp matches its reference: projection within tolerance, winner
   }
 }
 
-TEST_CASE("depth_warp: all-invalid depth, points behind the camera, nothing outside the image", "[kernels][depth_warp]") {
+TEST_CASE("depth_warp: all-invalid depth, points behind the camera, nothing outside the image",
+          "[kernels][depth_warp]") {
   engine::Context& ctx = test::gpu();
   engine::DepthWarp gpu(ctx);
   Case c = randomCase(9, 33, 31, 97, 65);
@@ -146,8 +152,14 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
         if (x > w / 2) d += 300;  // a depth edge
         depth[static_cast<std::size_t>(y) * w + x] = d;
       }
-    const iface::ScaleMapParams p{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), static_cast<float>(cam.fx),
-                                  static_cast<float>(cam.fy), 20, 0.03f, 0, static_cast<std::uint32_t>(1 + w % 3)};
+    const iface::ScaleMapParams p{static_cast<std::uint32_t>(w),
+                                  static_cast<std::uint32_t>(h),
+                                  static_cast<float>(cam.fx),
+                                  static_cast<float>(cam.fy),
+                                  20,
+                                  0.03f,
+                                  0,
+                                  static_cast<std::uint32_t>(1 + w % 3)};
     engine::Buffer d = engine::deviceBufferFrom<float>(ctx, depth, "depth");
     engine::Buffer r = engine::deviceBufferFrom<vec2>(ctx, rays, "rays");
     gpu.run(d, r, p);

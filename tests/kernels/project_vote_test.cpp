@@ -2,11 +2,10 @@
 // views, tracked and untracked points, points behind cameras, outside images, on the border pixels, holes in
 // the depth, empty masks, masks and depths at reduced resolution, several batches.
 // Counts are integers: identical wherever the inputs decide them robustly. A projection within rounding of a
-// pixel boundary (1e-4 px here), or a depth within 1e-3 mm of the tolerance, is decided by float rounding (GPU division is
-// 2.5 ulp), so points with such a decision are left out and counted (they must be rare).
+// pixel boundary (1e-4 px here), or a depth within 1e-3 mm of the tolerance, is decided by float rounding (GPU division
+// is 2.5 ulp), so points with such a decision are left out and counted (they must be rare).
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
-
 #include <cmath>
 #include <random>
 
@@ -40,7 +39,9 @@ Scene makeScene(std::uint32_t seed, int nViews, int nPoints) {
     v.camera = geom::Camera::fromFov(97, 61, 70, 48);
     v.camera.dist = {0.05 * (u(rng) - 0.5), 0.02 * (u(rng) - 0.5), 0, 0, 0, 0, 0, 0};
     const Vector3d c(200 * (u(rng) - 0.5), 100 * (u(rng) - 0.5), 500 + 200 * u(rng));
-    const Vector3d look = k == nViews - 1 ? Vector3d(0, 0, 1) : Vector3d(0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5), -1);  // last view looks away
+    const Vector3d look = k == nViews - 1
+                              ? Vector3d(0, 0, 1)
+                              : Vector3d(0.2 * (u(rng) - 0.5), 0.2 * (u(rng) - 0.5), -1);  // last view looks away
     v.pose = geom::lookAt(c, look, Vector3d(0, 1, 0));
     v.globalIndex = static_cast<std::uint32_t>(10 + 3 * k);
     const bool half = k % 2 == 1;
@@ -72,10 +73,13 @@ Scene makeScene(std::uint32_t seed, int nViews, int nPoints) {
   for (int i = 0; i < nPoints; ++i) {
     Vector3d p;
     const double kind = u(rng);
-    if (kind < 0.7) p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 0);  // on the wall
-    else if (kind < 0.8) p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 120);  // in front: fails the depth test
-    else if (kind < 0.9) p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 900);  // behind the cameras
-    else {  // on a border pixel centre of view 0
+    if (kind < 0.7)
+      p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 0);  // on the wall
+    else if (kind < 0.8)
+      p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 120);  // in front: fails the depth test
+    else if (kind < 0.9)
+      p = Vector3d(800 * (u(rng) - 0.5), 500 * (u(rng) - 0.5), 900);  // behind the cameras
+    else {                                                            // on a border pixel centre of view 0
       const auto& v0 = s.views[0];
       const int col = (i % 2) ? 0 : v0.camera.width - 1;
       const auto r = v0.camera.unproject(Vector2d(col, 5 + i % 50));
@@ -107,9 +111,13 @@ bool robust(const Scene& s, std::size_t i, const vote::VoteOptions& o) {
     if (std::abs(q.z()) < 1e-3) return false;
     const auto px = v.camera.project(q);
     if (!px) continue;
-    if (margin(px->x(), v.camera.width, v.maskWidth) < kMargin || margin(px->y(), v.camera.height, v.maskHeight) < kMargin) return false;
+    if (margin(px->x(), v.camera.width, v.maskWidth) < kMargin ||
+        margin(px->y(), v.camera.height, v.maskHeight) < kMargin)
+      return false;
     if (v.depthWidth > 0) {
-      if (margin(px->x(), v.camera.width, v.depthWidth) < kMargin || margin(px->y(), v.camera.height, v.depthHeight) < kMargin) return false;
+      if (margin(px->x(), v.camera.width, v.depthWidth) < kMargin ||
+          margin(px->y(), v.camera.height, v.depthHeight) < kMargin)
+        return false;
       const int du = static_cast<int>(std::floor((px->x() + 0.5) * v.depthWidth / v.camera.width));
       const int dv = static_cast<int>(std::floor((px->y() + 0.5) * v.depthHeight / v.camera.height));
       if (du >= 0 && dv >= 0 && du < v.depthWidth && dv < v.depthHeight) {
@@ -152,7 +160,7 @@ TEST_CASE("project_vote: GPU counts equal the reference's in one batch or many",
   CHECK(skipped <= 15);
   CHECK(observedSomewhere > 500);  // the scene exercises the paths it claims to
   CHECK(defectHits > 200);
-  CHECK(occludedOnce > 20);        // points in front of the wall fail the depth test where the views have depth
+  CHECK(occludedOnce > 20);  // points in front of the wall fail the depth test where the views have depth
 }
 
 TEST_CASE("project_vote: no views or no points or bad inputs", "[kernels][project_vote]") {
@@ -176,7 +184,7 @@ TEST_CASE("project_vote: batches respect the device's storage-buffer range", "[k
   int differing = 0;
   for (std::size_t i = 0; i < s.points.size(); ++i)
     differing += gpu[i].observations != ref[i].observations || gpu[i].perClass != ref[i].perClass;
-  CHECK(differing <= 3);  // only boundary-rounding cases, as in the test above
+  CHECK(differing <= 3);      // only boundary-rounding cases, as in the test above
   o.maxBindingBytes = 16000;  // a single depth map no longer fits: a clear error, not a failed dispatch
   auto tiny = test::makeContext(o);
   CHECK_THROWS_WITH(vote::countVotes(tiny.get(), s.points, s.offsets, s.tracks, s.views, {}),

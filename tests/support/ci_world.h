@@ -23,12 +23,13 @@ inline CiWorld ciWorld(std::uint64_t seed) {
   auto defects = synth::generateDefects(sc, synth::defaultPlan("ci"), rng);
   synth::TrajectoryOptions to;
   auto poses = synth::makeTrajectory(sc, to, rng);
-  return {synth::World(std::move(sc), std::move(defects), seed), std::move(poses), synth::makeSensor(synth::withPresetDefaults({}))};
+  return {synth::World(std::move(sc), std::move(defects), seed), std::move(poses),
+          synth::makeSensor(synth::withPresetDefaults({}))};
 }
 
 // A vote view of frame k with a full-resolution mask and aligned depth (spans must outlive the view).
-inline vote::View voteView(const synth::Sensor& sensor, const geom::Pose& pose, std::uint32_t k, std::span<const std::uint16_t> mask,
-                           std::span<const float> depth) {
+inline vote::View voteView(const synth::Sensor& sensor, const geom::Pose& pose, std::uint32_t k,
+                           std::span<const std::uint16_t> mask, std::span<const float> depth) {
   vote::View v;
   v.camera = sensor.rgb;
   v.pose = pose;

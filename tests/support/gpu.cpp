@@ -1,7 +1,6 @@
 #include "gpu.h"
 
 #include <catch2/catch_test_macros.hpp>
-
 #include <cstdlib>
 #include <cstring>
 #include <string>

@@ -1,7 +1,6 @@
 // Catch2 main: runs the session, then tears the shared Vulkan context down and fails the process when the
 // teardown itself raised validation errors (leaked objects and the like).
 #include <catch2/catch_session.hpp>
-
 #include <cstdio>
 
 #include "gpu.h"

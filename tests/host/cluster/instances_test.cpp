@@ -2,12 +2,11 @@
 // junctions and gaps do not fragment a crack, classes never mix, noise is dropped, order does not matter.
 #include "cluster/instances.h"
 
-#include <catch2/catch_test_macros.hpp>
-
 #include <algorithm>
+#include <catch2/catch_test_macros.hpp>
 #include <cmath>
-#include <random>
 #include <map>
+#include <random>
 #include <set>
 
 #include "cluster/dbscan.h"
@@ -56,7 +55,8 @@ ClusterOptions opts() {
 }
 
 int countClass(const ClusterResult& r, int cls) {
-  return static_cast<int>(std::count_if(r.instances.begin(), r.instances.end(), [&](const Instance& i) { return i.cls == cls; }));
+  return static_cast<int>(
+      std::count_if(r.instances.begin(), r.instances.end(), [&](const Instance& i) { return i.cls == cls; }));
 }
 
 }  // namespace
@@ -124,7 +124,7 @@ TEST_CASE("noise points are dropped and unlabelled points ignored", "[cluster]")
   crack(c, {-100, 0}, {100, 0}, rng);
   std::uniform_real_distribution<float> far(300, 2000);
   for (int k = 0; k < 40; ++k) c.add(Vector3f(far(rng), far(rng), far(rng)), 0);  // isolated
-  for (int k = 0; k < 40; ++k) c.add(Vector3f(0, 1, 0), -1);                     // not defect points
+  for (int k = 0; k < 40; ++k) c.add(Vector3f(0, 1, 0), -1);                      // not defect points
   const ClusterResult r = clusterDefects(c.points, c.cls, opts());
   REQUIRE(r.instances.size() == 1);
   for (std::size_t i = c.points.size() - 80; i < c.points.size(); ++i) CHECK(r.instanceOf[i] == -1);
@@ -214,7 +214,8 @@ TEST_CASE("the synthetic abutment's cracks cluster into their ground-truth insta
       o.eps = 4;
       const ClusterResult r = clusterDefects(c.points, c.cls, o);
       const std::string shape = members.front()->shape;
-      INFO("seed " << seed << " group " << g << " (" << shape << ", " << members.size() << " cracks) -> " << r.instances.size());
+      INFO("seed " << seed << " group " << g << " (" << shape << ", " << members.size() << " cracks) -> "
+                   << r.instances.size());
       ++groups;
       exactGroups += r.instances.size() == members.size();
       // A branch leaving at under the split angle may stay with its parent; no group is cut into more than

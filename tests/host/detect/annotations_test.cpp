@@ -4,7 +4,6 @@
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 #include <opencv2/imgcodecs.hpp>
-
 #include <random>
 #include <sstream>
 
@@ -14,8 +13,9 @@ using Catch::Matchers::ContainsSubstring;
 TEST_CASE("COCO compressed RLE: known vectors both ways", "[detect][coco]") {
   // Counts and strings as pycocotools writes them (published test vectors of the format).
   const std::vector<std::pair<std::vector<std::uint32_t>, std::string>> known = {
-      {{0, 6, 1, 3}, "061M"}, {{0, 6, 1}, "061"},   {{0, 6, 1, 1}, "061K"},           {{0, 6, 1, 5}, "061O"},
-      {{0, 6, 1, 6}, "0610"}, {{0, 1, 1, 2, 1, 3, 1, 4, 1}, "011101010"}, {{0, 1024}, "0PP1"}};
+      {{0, 6, 1, 3}, "061M"}, {{0, 6, 1}, "061"},     {{0, 6, 1, 1}, "061K"},
+      {{0, 6, 1, 5}, "061O"}, {{0, 6, 1, 6}, "0610"}, {{0, 1, 1, 2, 1, 3, 1, 4, 1}, "011101010"},
+      {{0, 1024}, "0PP1"}};
   for (const auto& [counts, text] : known) {
     INFO(text);
     CHECK(cocoRleToString(counts) == text);
@@ -60,7 +60,8 @@ TEST_CASE("COCO files: polygons, uncompressed and compressed RLE, results lists"
   const cv::Mat r = rasterize(images[0].instances, 4, 3);
   CHECK(r.at<std::uint16_t>(0, 1) & 0x4);  // second column is the RLE's foreground
   CHECK((r.at<std::uint16_t>(0, 0) & 0x4) == 0);
-  std::istringstream results(R"([{"image_id": 5, "category_id": 8, "segmentation": {"counts": "121", "size": [2, 2]}, "score": 0.9}])");
+  std::istringstream results(
+      R"([{"image_id": 5, "category_id": 8, "segmentation": {"counts": "121", "size": [2, 2]}, "score": 0.9}])");
   const auto res = readCoco(results, "results.json", ClassMap::identity());
   REQUIRE(res.size() == 1);
   CHECK(res[0].key == "5");
@@ -74,15 +75,23 @@ TEST_CASE("COCO and labelme: bad input is an error naming the file and the annot
   };
   CHECK_THROWS_WITH(coco("{"), ContainsSubstring("bad.json: not valid JSON"));
   CHECK_THROWS_WITH(coco(R"({"images": []})"), ContainsSubstring("annotations"));
-  CHECK_THROWS_WITH(coco(R"({"images": [], "annotations": [{"id": 4, "image_id": 2, "category_id": 0, "segmentation": [[0,0,1,1,2,0]]}]})"),
-                    ContainsSubstring("annotation 4: image_id 2 is not in"));
-  CHECK_THROWS_WITH(coco(R"([{"id": 5, "image_id": 1, "category_id": 0, "segmentation": [[0,0,1,1]]}])"), ContainsSubstring("at least 3 points"));
-  CHECK_THROWS_WITH(coco(R"([{"id": 6, "image_id": 1, "category_id": 0, "segmentation": [[0,0,1,1,2]]}])"), ContainsSubstring("even number"));
-  CHECK_THROWS_WITH(coco(R"([{"id": 7, "image_id": 1, "category_id": 0, "segmentation": {"counts": [1, 2], "size": [2, 2]}}])"),
-                    ContainsSubstring("annotation 7: RLE runs cover 3 pixels"));
-  CHECK_THROWS_WITH(coco(R"([{"id": 8, "image_id": 1, "category_id": 12, "segmentation": [[0,0,1,1,2,0]]}])"), ContainsSubstring("not mapped"));
-  std::istringstream lm(R"({"imageWidth": 10, "imageHeight": 10, "shapes": [{"label": "rust", "points": [[0,0],[1,1],[2,0]]}]})");
-  CHECK_THROWS_WITH(readLabelme(lm, "a.json", ClassMap::identity()), ContainsSubstring("a.json: shape 0: class 'rust' is not mapped"));
+  CHECK_THROWS_WITH(
+      coco(
+          R"({"images": [], "annotations": [{"id": 4, "image_id": 2, "category_id": 0, "segmentation": [[0,0,1,1,2,0]]}]})"),
+      ContainsSubstring("annotation 4: image_id 2 is not in"));
+  CHECK_THROWS_WITH(coco(R"([{"id": 5, "image_id": 1, "category_id": 0, "segmentation": [[0,0,1,1]]}])"),
+                    ContainsSubstring("at least 3 points"));
+  CHECK_THROWS_WITH(coco(R"([{"id": 6, "image_id": 1, "category_id": 0, "segmentation": [[0,0,1,1,2]]}])"),
+                    ContainsSubstring("even number"));
+  CHECK_THROWS_WITH(
+      coco(R"([{"id": 7, "image_id": 1, "category_id": 0, "segmentation": {"counts": [1, 2], "size": [2, 2]}}])"),
+      ContainsSubstring("annotation 7: RLE runs cover 3 pixels"));
+  CHECK_THROWS_WITH(coco(R"([{"id": 8, "image_id": 1, "category_id": 12, "segmentation": [[0,0,1,1,2,0]]}])"),
+                    ContainsSubstring("not mapped"));
+  std::istringstream lm(
+      R"({"imageWidth": 10, "imageHeight": 10, "shapes": [{"label": "rust", "points": [[0,0],[1,1],[2,0]]}]})");
+  CHECK_THROWS_WITH(readLabelme(lm, "a.json", ClassMap::identity()),
+                    ContainsSubstring("a.json: shape 0: class 'rust' is not mapped"));
 }
 
 TEST_CASE("labelme: polygons, rectangles and base64 PNG masks", "[detect][labelme]") {
@@ -93,7 +102,8 @@ TEST_CASE("labelme: polygons, rectangles and base64 PNG masks", "[detect][labelm
   static const char* abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string b64;  // encode for the test file
   for (std::size_t i = 0; i < png.size(); i += 3) {
-    const std::uint32_t n = (png[i] << 16) | ((i + 1 < png.size() ? png[i + 1] : 0) << 8) | (i + 2 < png.size() ? png[i + 2] : 0);
+    const std::uint32_t n =
+        (png[i] << 16) | ((i + 1 < png.size() ? png[i + 1] : 0) << 8) | (i + 2 < png.size() ? png[i + 2] : 0);
     b64 += abc[(n >> 18) & 63];
     b64 += abc[(n >> 12) & 63];
     b64 += i + 1 < png.size() ? abc[(n >> 6) & 63] : '=';
@@ -102,20 +112,22 @@ TEST_CASE("labelme: polygons, rectangles and base64 PNG masks", "[detect][labelm
   const std::string file = std::string(R"({"imagePath": "f.png", "imageWidth": 20, "imageHeight": 10, "shapes": [
       {"label": "crack", "points": [[1,1],[8,1],[8,4]], "shape_type": "polygon"},
       {"label": "efflorescence", "points": [[10,5],[14,8]], "shape_type": "rectangle"},
-      {"label": "spalling", "points": [[15,2],[18,4]], "shape_type": "mask", "mask": ")") + b64 + R"("}]})";
+      {"label": "spalling", "points": [[15,2],[18,4]], "shape_type": "mask", "mask": ")") +
+                           b64 + R"("}]})";
   std::istringstream in(file);
   const auto lm = readLabelme(in, "f.json", ClassMap::identity());
   REQUIRE(lm.instances.size() == 3);
   CHECK(lm.imagePath == "f.png");
   const cv::Mat r = rasterize(lm.instances, 20, 10);
   CHECK(r.at<std::uint16_t>(6, 12) == 0x100);
-  CHECK(r.at<std::uint16_t>(3, 16) == 0x4);   // crop (1,1) at (15,2) -> (16,3)
+  CHECK(r.at<std::uint16_t>(3, 16) == 0x4);  // crop (1,1) at (15,2) -> (16,3)
   CHECK(r.at<std::uint16_t>(2, 15) == 0);
   CHECK(cv::countNonZero(r == 0x4) == 4);
 }
 
 TEST_CASE("COCO and labelme readers never crash on truncated or mangled files", "[detect][fuzz]") {
-  const std::string good = R"({"images": [{"id": 1, "file_name": "a.png", "width": 4, "height": 3}], "categories": [{"id": 0, "name": "crack"}],
+  const std::string good =
+      R"({"images": [{"id": 1, "file_name": "a.png", "width": 4, "height": 3}], "categories": [{"id": 0, "name": "crack"}],
     "annotations": [{"id": 1, "image_id": 1, "category_id": 0, "segmentation": {"counts": "525", "size": [3, 4]}}]})";
   std::mt19937 rng(11);
   for (int k = 0; k < 1500; ++k) {

@@ -4,7 +4,6 @@
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 #include <opencv2/imgproc.hpp>
-
 #include <random>
 #include <sstream>
 
@@ -44,9 +43,11 @@ TEST_CASE("YOLO-seg: training labels and predict output with confidence (and a t
 TEST_CASE("YOLO-seg: bad input names the file, the line and what was expected", "[detect][yolo]") {
   YoloOptions labelsOnly;
   labelsOnly.layout = YoloLayout::Labels;  // an odd number of coordinates only shows when the layout is known
-  CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.2 0.3\n", labelsOnly), ContainsSubstring("frame.txt:1") && ContainsSubstring("x y pairs"));
+  CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.2 0.3\n", labelsOnly),
+                    ContainsSubstring("frame.txt:1") && ContainsSubstring("x y pairs"));
   CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.1\n"), ContainsSubstring("at least 3 points"));
-  CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.1 0.5 0.5\n0 0.1 0.1 1.5 0.1 0.5 0.5\n"), ContainsSubstring("frame.txt:2") && ContainsSubstring("outside the normalized range"));
+  CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.1 0.5 0.5\n0 0.1 0.1 1.5 0.1 0.5 0.5\n"),
+                    ContainsSubstring("frame.txt:2") && ContainsSubstring("outside the normalized range"));
   CHECK_THROWS_WITH(yolo("9 0.1 0.1 0.5 0.1 0.5 0.5\n"), ContainsSubstring("class id 9 is not mapped"));
   CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.1 x 0.5\n"), ContainsSubstring("'x' is not a number"));
   CHECK_THROWS_WITH(yolo("1.5 0.1 0.1 0.5 0.1 0.5 0.5\n"), ContainsSubstring("not a non-negative integer"));
@@ -70,7 +71,8 @@ TEST_CASE("YOLO-seg readers never crash on truncated or random bytes", "[detect]
   SUCCEED("2000 mangled inputs: results or MaskError, nothing else");
 }
 
-TEST_CASE("rasterize: fillPoly's pixels, both bits where masks of two classes overlap, reduced scale", "[detect][raster]") {
+TEST_CASE("rasterize: fillPoly's pixels, both bits where masks of two classes overlap, reduced scale",
+          "[detect][raster]") {
   MaskInstance a, b;
   a.cls = 0;
   a.polygons = {{{10, 10}, {60, 10}, {60, 40}, {10, 40}}};
@@ -93,9 +95,9 @@ TEST_CASE("rasterize: fillPoly's pixels, both bits where masks of two classes ov
 
 TEST_CASE("label maps become raster instances and round-trip through rasterize", "[detect][labelmap]") {
   cv::Mat labels = cv::Mat::zeros(30, 40, CV_8U);
-  labels(cv::Rect(2, 3, 10, 5)).setTo(1);    // class 0
-  labels(cv::Rect(20, 10, 8, 8)).setTo(9);   // class 8
-  labels(cv::Rect(30, 20, 5, 5)).setTo(255); // ignored
+  labels(cv::Rect(2, 3, 10, 5)).setTo(1);     // class 0
+  labels(cv::Rect(20, 10, 8, 8)).setTo(9);    // class 8
+  labels(cv::Rect(30, 20, 5, 5)).setTo(255);  // ignored
   const auto inst = labelMapInstances(labels, "map.png", ClassMap::identity());
   REQUIRE(inst.size() == 2);
   const cv::Mat r = rasterize(inst, 40, 30);
@@ -103,7 +105,8 @@ TEST_CASE("label maps become raster instances and round-trip through rasterize",
   CHECK(cv::countNonZero(r == 0x100) == 64);
   CHECK(cv::countNonZero(r) == 114);
   labels.at<std::uint8_t>(0, 0) = 12;  // class id 11: not mapped
-  CHECK_THROWS_WITH(labelMapInstances(labels, "map.png", ClassMap::identity()), ContainsSubstring("map.png: label value 12"));
+  CHECK_THROWS_WITH(labelMapInstances(labels, "map.png", ClassMap::identity()),
+                    ContainsSubstring("map.png: label value 12"));
 }
 
 TEST_CASE("the simulated detector's YOLO output reads back into the same masks", "[detect][yolo][synth]") {
@@ -123,7 +126,8 @@ TEST_CASE("the simulated detector's YOLO output reads back into the same masks",
 }
 
 TEST_CASE("class maps from model names, with aliases", "[detect][classes]") {
-  const ClassMap m = ClassMap::fromModelNames({"Crack", "spall", "efflorescence", "graffiti"}, {{"Crack", "crack"}, {"spall", "spalling"}});
+  const ClassMap m = ClassMap::fromModelNames({"Crack", "spall", "efflorescence", "graffiti"},
+                                              {{"Crack", "crack"}, {"spall", "spalling"}});
   CHECK(m.classOfId(0, "t") == 0);
   CHECK(m.classOfId(1, "t") == 2);
   CHECK(m.classOfId(2, "t") == 8);

@@ -1,9 +1,8 @@
 // The scale-map stage against geometry: a plane at a known pose, and the synthetic scene.
 #include "scale/align.h"
 
-#include <catch2/catch_test_macros.hpp>
-
 #include <algorithm>
+#include <catch2/catch_test_macros.hpp>
 #include <cmath>
 
 #include "support/ci_world.h"
@@ -21,12 +20,14 @@ namespace {
 // A plane through (0, 0, 600) in the RGB frame, tilted by `tiltDeg` about the camera's x axis.
 struct Plane {
   Vector3d n, p0;
-  explicit Plane(double tiltDeg) : n(0, -std::sin(tiltDeg * M_PI / 180), -std::cos(tiltDeg * M_PI / 180)), p0(0, 0, 600) {}
+  explicit Plane(double tiltDeg)
+      : n(0, -std::sin(tiltDeg * M_PI / 180), -std::cos(tiltDeg * M_PI / 180)), p0(0, 0, 600) {}
   // Camera-frame z where the ray (x, y, 1) from `origin` (a point in the same frame) meets the plane.
   double zAlong(const Vector3d& origin, const Vector3d& dir) const { return (p0 - origin).dot(n) / dir.dot(n); }
 };
 
-std::vector<std::uint16_t> planeDepth(const Plane& pl, const geom::Camera& depth, const geom::Pose& depthToRgb, double unit) {
+std::vector<std::uint16_t> planeDepth(const Plane& pl, const geom::Camera& depth, const geom::Pose& depthToRgb,
+                                      double unit) {
   const geom::Pose rgbToDepth = depthToRgb.inverse();
   const Vector3d o = depthToRgb.t;  // depth camera centre in the RGB frame
   std::vector<std::uint16_t> img(static_cast<std::size_t>(depth.width) * depth.height, 0);
@@ -38,7 +39,8 @@ std::vector<std::uint16_t> planeDepth(const Plane& pl, const geom::Camera& depth
       const double s = pl.zAlong(o, dirRgb);
       if (s <= 0) continue;
       const double zd = (rgbToDepth.apply(o + s * dirRgb)).z();
-      if (zd > 0 && zd / unit < 65535) img[static_cast<std::size_t>(v) * depth.width + u] = static_cast<std::uint16_t>(std::lround(zd / unit));
+      if (zd > 0 && zd / unit < 65535)
+        img[static_cast<std::size_t>(v) * depth.width + u] = static_cast<std::uint16_t>(std::lround(zd / unit));
     }
   return img;
 }
@@ -93,10 +95,11 @@ void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion, double o
     if (blockCount[b] == B * B) worstBlock = std::max(worstBlock, std::abs(blockSum[b] - blockTrue[b]) / blockTrue[b]);
   std::sort(pixelErr.begin(), pixelErr.end());
   const double medianPixel = pixelErr.empty() ? 0 : pixelErr[pixelErr.size() / 2];
-  INFO((ctx ? "gpu" : "reference") << ", tilt " << tilt << " deg, rgb distortion " << rgbDistortion << ": " << valid << " of "
-                                   << inner << " measurable inner pixels valid; worst depth error " << worstDepth << " mm, sx "
-                                   << worstScale << " rel; area over " << areaChecked << " pixels: worst 32x32 block " << worstBlock
-                                   << ", median pixel " << medianPixel << ", worst pixel " << worstPixelArea << " rel");
+  INFO((ctx ? "gpu" : "reference") << ", tilt " << tilt << " deg, rgb distortion " << rgbDistortion << ": " << valid
+                                   << " of " << inner << " measurable inner pixels valid; worst depth error "
+                                   << worstDepth << " mm, sx " << worstScale << " rel; area over " << areaChecked
+                                   << " pixels: worst 32x32 block " << worstBlock << ", median pixel " << medianPixel
+                                   << ", worst pixel " << worstPixelArea << " rel");
   CHECK(valid >= 0.97 * inner);
   CHECK(worstDepth < 0.1);
   CHECK(worstScale < 1e-4);
@@ -109,14 +112,15 @@ void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion, double o
 
 }  // namespace
 
-TEST_CASE("a plane at a known pose: aligned depth within 0.1 mm, sx exact, footprint area within 0.1 % over regions", "[scale][align]") {
+TEST_CASE("a plane at a known pose: aligned depth within 0.1 mm, sx exact, footprint area within 0.1 % over regions",
+          "[scale][align]") {
   engine::Context& ctx = test::gpu();
   for (double tilt : {0.0, 30.0, 60.0, 75.0}) {
     planeChecks(&ctx, tilt, true);
     planeChecks(&ctx, tilt, false);
   }
-  planeChecks(nullptr, 60.0, false);  // the reference path alone (no Vulkan), once
-  planeChecks(&ctx, 30.0, false, 0.5);   // aligned at half and quarter resolution
+  planeChecks(nullptr, 60.0, false);    // the reference path alone (no Vulkan), once
+  planeChecks(&ctx, 30.0, false, 0.5);  // aligned at half and quarter resolution
   planeChecks(&ctx, 30.0, true, 0.25);
 }
 
@@ -139,7 +143,8 @@ TEST_CASE("the synthetic scene's depth and poses reproduce its RGB-space depth",
         if (z <= 0) continue;
         bool edge = false;  // skip pixels next to another surface
         for (int dv = -2; dv <= 2; ++dv)
-          for (int du = -2; du <= 2; ++du) edge |= rgb.surface.at<std::uint8_t>(v + dv, u + du) != rgb.surface.at<std::uint8_t>(v, u);
+          for (int du = -2; du <= 2; ++du)
+            edge |= rgb.surface.at<std::uint8_t>(v + dv, u + du) != rgb.surface.at<std::uint8_t>(v, u);
         if (edge) continue;
         ++truth;
         const float d = f.depth[static_cast<std::size_t>(v) * f.width + u];
@@ -147,8 +152,8 @@ TEST_CASE("the synthetic scene's depth and poses reproduce its RGB-space depth",
       }
     std::sort(err.begin(), err.end());
     const double median = err[err.size() / 2], p95 = err[err.size() * 95 / 100];
-    INFO("frame " << frame << ": " << err.size() << " of " << truth << " pixels have aligned depth; |error| median " << median
-                  << " mm, 95th percentile " << p95 << " mm");
+    INFO("frame " << frame << ": " << err.size() << " of " << truth << " pixels have aligned depth; |error| median "
+                  << median << " mm, 95th percentile " << p95 << " mm");
     CHECK(err.size() >= 0.9 * truth);
     CHECK(median < 1.5);  // sensor noise at 0.5-0.9 m is 1.0-1.4 mm sigma
     CHECK(p95 < 5.0);

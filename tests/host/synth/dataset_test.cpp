@@ -1,15 +1,14 @@
 // The written dataset: every preset generates, files are byte-identical for the same seed whatever the
 // thread count, the simulated detections parse, and bad requests fail without touching existing folders.
+#include <unistd.h>
+
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
-
-#include <unistd.h>
 
 #include "synth/synth.h"
 
@@ -70,8 +69,7 @@ TEST_CASE("every preset and trajectory generates a complete dataset", "[synth][d
       }
       std::istringstream images(slurp(out / "gt_sparse" / "images.txt"));
       int poseLines = 0;
-      for (std::string line; std::getline(images, line);)
-        poseLines += !line.empty() && line[0] != '#';
+      for (std::string line; std::getline(images, line);) poseLines += !line.empty() && line[0] != '#';
       CHECK(poseLines == 6);
       fs::remove_all(out);
     }

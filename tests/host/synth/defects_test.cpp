@@ -2,7 +2,6 @@
 
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_floating_point.hpp>
-
 #include <set>
 
 using namespace dm::synth;
@@ -21,7 +20,7 @@ TEST_CASE("crack measurements are exact for a known polyline", "[synth][defects]
   CHECK_THAT(d.meanWidth, WithinAbs(2.0, 1e-12));
   CHECK(d.maxWidth == 3.0);
   CHECK(d.contains({15, 20}));
-  CHECK(d.contains({30.9, 60}));      // half width at t=60 is about 1.17
+  CHECK(d.contains({30.9, 60}));  // half width at t=60 is about 1.17
   CHECK_FALSE(d.contains({32, 60}));
   CHECK_FALSE(d.contains({-0.3, -0.4}));  // no cap beyond the first end
 }
@@ -36,7 +35,8 @@ TEST_CASE("polygon area is the shoelace area and orientation is normalised", "[s
   CHECK_FALSE(d.contains({11, 5}));
 }
 
-TEST_CASE("generated defects cover all nine classes, lie in the inspected bands and do not overlap", "[synth][defects]") {
+TEST_CASE("generated defects cover all nine classes, lie in the inspected bands and do not overlap",
+          "[synth][defects]") {
   for (const char* preset : {"abutment", "diaphragm", "ci"}) {
     const Scene sc = makeScene(preset);
     std::mt19937_64 rng(11);
@@ -49,7 +49,8 @@ TEST_CASE("generated defects cover all nine classes, lie in the inspected bands 
       crossings += d.shape == "x";
       bool inBand = false;
       for (const auto& b : sc.inspected)
-        inBand |= b.surface == d.surface && d.lo.x() >= b.s0 - 1e-9 && d.hi.x() <= b.s1 + 1e-9 && d.lo.y() >= b.t0 - 1e-9 && d.hi.y() <= b.t1 + 1e-9;
+        inBand |= b.surface == d.surface && d.lo.x() >= b.s0 - 1e-9 && d.hi.x() <= b.s1 + 1e-9 &&
+                  d.lo.y() >= b.t0 - 1e-9 && d.hi.y() <= b.t1 + 1e-9;
       CHECK(inBand);
       if (d.isCrack()) {
         CHECK(d.maxWidth <= 5.0);

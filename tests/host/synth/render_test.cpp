@@ -3,7 +3,6 @@
 #include "synth/render.h"
 
 #include <catch2/catch_test_macros.hpp>
-
 #include <cmath>
 
 #include "synth/synth.h"
@@ -65,8 +64,8 @@ TEST_CASE("rendered depth matches the geometry within the noise model", "[synth]
       }
     REQUIRE(n > 1000);
     const double mean = sum / n, sd = std::sqrt(sumSq / n - mean * mean);
-    INFO("frame " << frame << ": " << n << " pixels, normalised residual mean " << mean << " sd " << sd << ", " << outliers
-                  << " beyond 4.5 sigma, " << valid << " valid");
+    INFO("frame " << frame << ": " << n << " pixels, normalised residual mean " << mean << " sd " << sd << ", "
+                  << outliers << " beyond 4.5 sigma, " << valid << " valid");
     CHECK(std::abs(mean) < 0.1);
     CHECK(sd > 0.85);  // the noise is there (mm quantisation adds a little)
     CHECK(sd < 1.2);
@@ -132,7 +131,7 @@ TEST_CASE("a crack thinner than a pixel darkens its pixels by its coverage", "[s
   const World with(sc, crackOf(0.3), 4), without(sc, crackOf(1e-9), 4);
   const RgbFrame a = renderRgb(with, sensor, rays, pose, 1.0, 1, true);
   const RgbFrame b = renderRgb(without, sensor, rays, pose, 1.0, 1, true);
-  const double footprint = 600.0 / sensor.rgb.fx;  // mm per pixel on the wall
+  const double footprint = 600.0 / sensor.rgb.fx;              // mm per pixel on the wall
   const double dirCos = (Vector2d(26, 300).normalized()).y();  // a row cuts the crack at width / cos
   const double expected = 0.3 / dirCos / footprint * (1 - Texture::kCrackReflectance);
   double total = 0;

@@ -1,7 +1,6 @@
 #include "synth/trajectory.h"
 
 #include <catch2/catch_test_macros.hpp>
-
 #include <cmath>
 
 using namespace dm::synth;
@@ -55,7 +54,8 @@ TEST_CASE("handheld and diaphragm trajectories look at their surfaces", "[synth]
           const double d = (surf.origin - p.center()).dot(surf.normal()) / denom;
           const Eigen::Vector3d rel = p.center() + d * f - surf.origin;
           for (const Opening& o : surf.openings)
-            intoOpening |= rel.dot(surf.u) > o.s0 && rel.dot(surf.u) < o.s1 && rel.dot(surf.v) > o.t0 && rel.dot(surf.v) < o.t1;
+            intoOpening |=
+                rel.dot(surf.u) > o.s0 && rel.dot(surf.u) < o.s1 && rel.dot(surf.v) > o.t0 && rel.dot(surf.v) < o.t1;
         }
         seeing += hits >= 6 || intoOpening;
       }

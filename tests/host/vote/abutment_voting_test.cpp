@@ -6,7 +6,6 @@
 #include <catch2/catch_test_macros.hpp>
 #include <opencv2/imgproc.hpp>
 
-
 #include "cluster/instances.h"
 #include "eval/detection_eval.h"
 #include "scale/align.h"
@@ -29,8 +28,8 @@ struct Scored {
   int defectPoints = 0;
 };
 
-Scored clusterAndScore(const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& cls, const std::vector<int>& surf,
-                       const std::vector<Vector2d>& st, const synth::World& world) {
+Scored clusterAndScore(const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& cls,
+                       const std::vector<int>& surf, const std::vector<Vector2d>& st, const synth::World& world) {
   cluster::ClusterOptions co;
   co.eps = 7.5;  // 3 x the sample spacing
   const auto clusters = cluster::clusterDefects(pts, cls, co);
@@ -51,7 +50,8 @@ Scored clusterAndScore(const std::vector<Eigen::Vector3f>& pts, const std::vecto
 
 }  // namespace
 
-TEST_CASE("voting raises defect-level precision on the synthetic abutment at comparable recall", "[vote][synth][slow]") {
+TEST_CASE("voting raises defect-level precision on the synthetic abutment at comparable recall",
+          "[vote][synth][slow]") {
   engine::Context& ctx = test::gpu();
   synth::SynthOptions so;
   so.preset = "abutment";
@@ -80,12 +80,14 @@ TEST_CASE("voting raises defect-level precision on the synthetic abutment at com
     const cv::Mat depth = synth::renderDepth(world, sensor, depthRays, poses[k], 1000 + k);
     depths[k] = aligner.align(std::span<const std::uint16_t>(depth.ptr<std::uint16_t>(), depth.total())).depth;
     cv::Mat bits = cv::Mat::zeros(sensor.rgb.height, sensor.rgb.width, CV_16U);
-    for (const auto& det : synth::simulateDetections(world, sensor.rgb, poses[k], frame, so.detector, so.seed, static_cast<int>(k))) {
+    for (const auto& det :
+         synth::simulateDetections(world, sensor.rgb, poses[k], frame, so.detector, so.seed, static_cast<int>(k))) {
       cv::Mat one = cv::Mat::zeros(bits.size(), CV_8U);
       std::vector<std::vector<cv::Point>> polys;
       for (const auto& poly : det.polygons) {
         polys.emplace_back();
-        for (const auto& p : poly) polys.back().emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+        for (const auto& p : poly)
+          polys.back().emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
       }
       cv::fillPoly(one, polys, 255);
       cv::Mat add(bits.size(), CV_16U, cv::Scalar(1u << det.cls));
@@ -122,8 +124,9 @@ TEST_CASE("voting raises defect-level precision on the synthetic abutment at com
   const Scored without = clusterAndScore(pts, anyClass, surf, st, world);
   const Scored with = clusterAndScore(pts, labels.cls, surf, st, world);
   INFO(points.size() << " points, " << poses.size() << " views, " << world.defects.size() << " GT defects");
-  INFO("without voting: " << without.defectPoints << " defect points, " << without.score.predicted << " instances, precision "
-                          << without.score.precision() << " recall " << without.score.recall() << " F1 " << without.score.f1());
+  INFO("without voting: " << without.defectPoints << " defect points, " << without.score.predicted
+                          << " instances, precision " << without.score.precision() << " recall "
+                          << without.score.recall() << " F1 " << without.score.f1());
   INFO("with voting:    " << with.defectPoints << " defect points, " << with.score.predicted << " instances, precision "
                           << with.score.precision() << " recall " << with.score.recall() << " F1 " << with.score.f1());
   CHECK(with.score.precision() >= without.score.precision() + 0.2);
@@ -132,5 +135,6 @@ TEST_CASE("voting raises defect-level precision on the synthetic abutment at com
   // When written (seed 2, 960x540, 60 views): without voting P 0.40 R 0.74 F1 0.52; with voting P 0.83 R 0.71
   // F1 0.76. Paper 000 on the real abutment: 0.43/0.76/0.56 and 0.89/0.70/0.78.
   WARN("abutment seed 2 at 960x540: without voting P " << without.score.precision() << " R " << without.score.recall()
-                                                       << "; with voting P " << with.score.precision() << " R " << with.score.recall());
+                                                       << "; with voting P " << with.score.precision() << " R "
+                                                       << with.score.recall());
 }

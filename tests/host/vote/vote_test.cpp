@@ -17,7 +17,7 @@ TEST_CASE("two-stage voting: detection ratio, then a consistent class", "[vote]"
   v[1] = {10, 4, {4, 0, 0, 0, 0, 0, 0, 0, 0}};  // 4 of 10: not a defect point
   v[2] = {10, 8, {4, 0, 4, 0, 0, 0, 0, 0, 0}};  // defect in 8 of 10 but no class reaches 5: dropped
   v[3] = {4, 4, {0, 0, 3, 0, 0, 0, 0, 0, 4}};   // two classes pass: the larger ratio wins
-  v[4] = {0, 0, {}};                              // never observed
+  v[4] = {0, 0, {}};                            // never observed
   const auto l = vote::twoStage(v, 0.5, 0.5);
   CHECK(l.cls == std::vector<int>{0, -1, -1, 8, -1});
   CHECK(l.vd[0] == 0.6f);
@@ -25,7 +25,8 @@ TEST_CASE("two-stage voting: detection ratio, then a consistent class", "[vote]"
   CHECK(vote::twoStage(v, 0.4, 0.4).cls[1] == 0);
 }
 
-TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the views it is hidden in", "[vote][synth]") {
+TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the views it is hidden in",
+          "[vote][synth]") {
   engine::Context& ctx = test::gpu();
   const test::CiWorld ci = test::ciWorld(5);
   const auto& [world, poses, sensor] = ci;
@@ -45,7 +46,8 @@ TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the
   for (std::size_t k = 0; k < poses.size(); ++k) {
     frames.push_back(synth::renderRgb(world, sensor, rays, poses[k], 1.0, 1));
     masks.emplace_back(static_cast<std::size_t>(sensor.rgb.width) * sensor.rgb.height, 1);  // every pixel "crack"
-    const std::span<const float> exact(frames.back().zbuf.ptr<float>(), frames.back().zbuf.total());  // exact aligned depth
+    const std::span<const float> exact(frames.back().zbuf.ptr<float>(),
+                                       frames.back().zbuf.total());  // exact aligned depth
     views.push_back(test::voteView(sensor, poses[k], static_cast<std::uint32_t>(k), masks.back(), exact));
   }
   const auto votes = vote::countVotes(&ctx, pts, {}, {}, views, {});
@@ -61,7 +63,8 @@ TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the
       const auto hit = world.scene.intersect(c, (x - c).normalized());
       visible += hit && std::abs(hit->distance - (x - c).norm()) < 2;  // the first surface the ray meets is the point's
     }
-    INFO("point " << i << ": in " << inView << " views' frustum, visible in " << visible << ", observed " << votes[i].observations);
+    INFO("point " << i << ": in " << inView << " views' frustum, visible in " << visible << ", observed "
+                  << votes[i].observations);
     CHECK(votes[i].observations == static_cast<std::uint32_t>(visible));
     CHECK(votes[i].anyDefect == votes[i].observations);
     hiddenViews += inView - visible;
