@@ -25,10 +25,13 @@ add_executable(defectmap_tests
   host/vote/abutment_voting_test.cpp
   host/detect/masks_test.cpp
   host/detect/annotations_test.cpp
-  host/detect/tiles_test.cpp)
+  host/detect/tiles_test.cpp
+  host/detect/classical_test.cpp)
 target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(defectmap_tests PRIVATE defectmap_host defectmap_engine defectmap_ref defectmap_spirv_headers defectmap_testdata Catch2::Catch2)
-target_compile_definitions(defectmap_tests PRIVATE DEFECTMAP_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
+# Real test data lives beside the repository (../shared/data), never copied into it.
+target_compile_definitions(defectmap_tests PRIVATE DEFECTMAP_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache"
+  DEFECTMAP_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 
 catch_discover_tests(defectmap_tests
   DISCOVERY_MODE PRE_TEST
