@@ -1,5 +1,5 @@
-// `defectmap selftest`: a smoke run of the kernels on the chosen device against their references, on a
-// generated image with holes (NaN), several classes and labels. Exit 1 when any result disagrees.
+// `defectmap selftest`: a smoke run of every kernel on the chosen device against its reference twin, on
+// generated inputs (holes, several classes, a tilted wall, random masks). Exit 1 when any result disagrees.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -14,11 +14,15 @@
 #include "engine/kernels/area_integrate.h"
 #include "engine/kernels/copy.h"
 #include "kernels-ref/area_integrate.h"
+#include "scale/align.h"
+#include "synth/sensor.h"
+#include "vote/vote.h"
 
 namespace dm::cli {
 
 Handler addSelftest(CLI::App& app) {
   auto* cmd = app.add_subcommand("selftest", "Run every GPU kernel against its CPU reference on generated inputs");
+  // (area_integrate, copy, depth_warp + scale_map, project_vote; tolerances as in each kernel's header)
   auto device = std::make_shared<std::string>();
   cmd->add_option("--device", *device, "device spec: auto, gpu, lavapipe, or an index");
   return [device] {
@@ -67,6 +71,65 @@ Handler addSelftest(CLI::App& app) {
     const bool copyOk = back == src;
     std::printf("copy %zu floats: %s\n", n, copyOk ? "ok" : "MISMATCH");
     failures += !copyOk;
+    // depth_warp + scale_map: a tilted wall seen by the Femto Bolt-like rig at 640x360, GPU vs reference.
+    {
+      const auto sensor = dm::synth::femtoBoltLike(640, 360, 256, 256);
+      std::vector<std::uint16_t> depth(256 * 256);
+      for (int v = 0; v < 256; ++v)
+        for (int u = 0; u < 256; ++u) {
+          const auto r = sensor.depth.unproject(Eigen::Vector2d(u, v));
+          const double z = r ? 650.0 / (1.0 + 0.3 * r->x()) : 0;
+          depth[static_cast<std::size_t>(v) * 256 + u] =
+              static_cast<std::uint16_t>(z > 0 && z < 3000 ? std::lround(z) : 0);
+        }
+      scale::Aligner onGpu(&ctx, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0),
+          onRef(nullptr, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
+      const auto g = onGpu.align(depth), r = onRef.align(depth);
+      std::size_t bad = 0, valid = 0;
+      for (std::size_t i = 0; i < g.depth.size(); ++i) {
+        valid += r.depth[i] > 0;
+        // Winners can differ only where a projection is within rounding of a pixel boundary (iface/depth_warp.h).
+        bad += std::abs(g.depth[i] - r.depth[i]) > 1e-3f * std::max(1.0f, r.depth[i]) ||
+               (!std::isnan(r.area[i]) && std::abs(g.area[i] - r.area[i]) > 1e-3f * r.area[i]);
+      }
+      const bool ok = valid > g.depth.size() / 2 && bad <= g.depth.size() / 1000;
+      std::printf("depth_warp + scale_map 256x256 -> 640x360: %zu valid pixels, %zu differ  %s\n", valid, bad,
+                  ok ? "ok" : "MISMATCH");
+      failures += !ok;
+    }
+    // project_vote: 20001 points on that wall in 5 views with random masks, GPU vs reference.
+    {
+      const auto cam = dm::synth::femtoBoltLike(320, 180, 64, 64).rgb;
+      std::vector<iface::vec4> pts;
+      for (int i = 0; i < 20001; ++i)
+        pts.push_back({static_cast<float>(rng() % 1200), static_cast<float>(rng() % 700), 0, 1});
+      std::vector<std::vector<std::uint16_t>> masks(5);
+      std::vector<vote::View> views;
+      for (int k = 0; k < 5; ++k) {
+        masks[k].resize(320 * 180);
+        for (auto& m : masks[k]) m = static_cast<std::uint16_t>(rng() % 7 == 0 ? 1u << (rng() % 9) : 0u);
+        vote::View v;
+        v.camera = cam;
+        v.pose =
+            geom::lookAt(Eigen::Vector3d(300 + 150 * k, 350, 600), Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 1, 0));
+        v.globalIndex = static_cast<std::uint32_t>(k);
+        v.maskWidth = 320;
+        v.maskHeight = 180;
+        v.mask = masks[k];
+        views.push_back(v);
+      }
+      const auto g = vote::countVotes(&ctx, pts, {}, {}, views, {}),
+                 r = vote::countVotes(nullptr, pts, {}, {}, views, {});
+      std::size_t bad = 0, seen = 0;
+      for (std::size_t i = 0; i < pts.size(); ++i) {
+        seen += r[i].observations > 0;
+        bad += g[i].observations != r[i].observations || g[i].perClass != r[i].perClass;
+      }
+      const bool ok = seen > pts.size() / 2 && bad <= pts.size() / 500;  // boundary-rounding cases only
+      std::printf("project_vote %zu points x %zu views: %zu observed, %zu differ  %s\n", pts.size(), views.size(), seen,
+                  bad, ok ? "ok" : "MISMATCH");
+      failures += !ok;
+    }
     std::printf("selftest: %s\n", failures ? "FAILED" : "all kernels agree with their references");
     return failures ? 1 : 0;
   };
