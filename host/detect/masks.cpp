@@ -131,6 +131,20 @@ std::vector<MaskInstance> labelMapInstances(const cv::Mat& labels, const std::st
   return out;
 }
 
+MaskInstance binaryMaskInstance(const cv::Mat& mask, int cls, int width, int height, const std::string& source) {
+  if (mask.empty() || mask.channels() != 1 || (mask.depth() != CV_8U && mask.depth() != CV_16U))
+    throw MaskError(source + ": a binary mask must be a single-channel 8- or 16-bit image");
+  if (mask.cols != width || mask.rows != height)
+    throw MaskError(source + ": mask is " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
+                    ", the image " + std::to_string(width) + "x" + std::to_string(height));
+  if (cls < 0 || cls > 8)
+    throw MaskError(source + ": class " + std::to_string(cls) + " is not one of the nine classes");
+  MaskInstance m;
+  m.cls = cls;
+  m.pixels = mask > 0;
+  return m;
+}
+
 cv::Mat rasterize(const std::vector<MaskInstance>& instances, int width, int height, double scale) {
   if (!(scale > 0 && scale <= 1)) throw MaskError("rasterize: scale must be in (0, 1]");
   const int w = std::max(1, static_cast<int>(std::lround(width * scale))),

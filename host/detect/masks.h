@@ -66,6 +66,9 @@ std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& sourc
 std::vector<MaskInstance> labelMapInstances(const cv::Mat& labels, const std::string& source, const ClassMap& classes,
                                             int offset = 1, int background = 0, int ignore = 255);
 
+// A per-instance binary mask PNG (any non-zero pixel inside) of class `cls` for a width x height image.
+MaskInstance binaryMaskInstance(const cv::Mat& mask, int cls, int width, int height, const std::string& source);
+
 // The class-bitmask raster (CV_16U) of instances at `scale` of the full image (width x height), filled with
 // OpenCV's fillPoly rules at 1/256-pixel precision, so the same polygon gives the same pixels whoever draws it.
 cv::Mat rasterize(const std::vector<MaskInstance>& instances, int width, int height, double scale = 1.0);

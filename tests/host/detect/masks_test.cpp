@@ -134,3 +134,15 @@ TEST_CASE("class maps from model names, with aliases", "[detect][classes]") {
   CHECK_THROWS_WITH(m.classOfId(3, "model"), ContainsSubstring("class id 3 is not mapped"));
   CHECK(m.classOfName("spall", "t") == 2);
 }
+
+TEST_CASE("per-instance binary masks, with their size and class checked", "[detect][binary]") {
+  cv::Mat m = cv::Mat::zeros(30, 40, CV_8U);
+  m(cv::Rect(5, 5, 10, 3)).setTo(1);  // any non-zero value is inside
+  const MaskInstance inst = binaryMaskInstance(m, 3, 40, 30, "inst_0.png");
+  const cv::Mat r = rasterize({inst}, 40, 30);
+  CHECK(cv::countNonZero(r == 0x8) == 30);
+  CHECK_THROWS_WITH(binaryMaskInstance(m, 3, 41, 30, "inst_0.png"),
+                    ContainsSubstring("inst_0.png: mask is 40x30, the image 41x30"));
+  CHECK_THROWS_WITH(binaryMaskInstance(m, 9, 40, 30, "inst_0.png"), ContainsSubstring("not one of the nine classes"));
+  CHECK_THROWS_AS(binaryMaskInstance(cv::Mat::zeros(30, 40, CV_8UC3), 0, 40, 30, "rgb.png"), MaskError);
+}
