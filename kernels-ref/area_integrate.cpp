@@ -1,6 +1,7 @@
 #include "area_integrate.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -50,6 +51,15 @@ AreaResult areaIntegrate(const AreaImage& im, const AreaQuery& q) {
     }
   }
   return r;
+}
+
+double areaAbsSum(const AreaImage& im, const AreaQuery& q) {
+  checkAreaImage(im);
+  double s = 0;
+  for (std::size_t p = 0; p < im.map.size(); ++p)
+    if ((im.raster[p] & q.classMask) && (!q.useLabel || im.labels[p] == q.label) && finite(im.map[p]))
+      s += std::abs(im.map[p]);
+  return s;
 }
 
 }  // namespace dm::ref

@@ -14,4 +14,8 @@ void checkAreaImage(const AreaImage& image);
 
 AreaResult areaIntegrate(const AreaImage& image, const AreaQuery& query);
 
+// Σ|value| over the region's finite values: the scale of the GPU sum's stated tolerance (see
+// engine/kernels/area_integrate.h, tolerance = sumTolerance() * areaAbsSum).
+double areaAbsSum(const AreaImage& image, const AreaQuery& query);
+
 }  // namespace dm::ref

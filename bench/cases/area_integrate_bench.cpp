@@ -78,9 +78,7 @@ std::vector<Case> areaIntegrateCases(engine::Context& ctx) {
     c.verify = [s, q, w, h] {
       const iface::AreaImage view{w, h, s->im.map, s->im.raster, {}};
       const AreaResult r = ref::areaIntegrate(view, q);
-      double absSum = 0;
-      for (std::size_t i = 0; i < s->im.map.size(); ++i)
-        if ((s->im.raster[i] & q.classMask) && std::isfinite(s->im.map[i])) absSum += std::abs(s->im.map[i]);
+      const double absSum = ref::areaAbsSum(view, q);
       const double tol = s->kernel->sumTolerance() * absSum;
       return compare(s->kernel->run(s->map, s->raster, nullptr, w, h, q), r, tol, "gpu") +
              compare(opencvArea(s->cvMap, s->cvRaster, q.classMask), r, 1e-6 * absSum, "opencv");

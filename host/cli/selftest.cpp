@@ -49,10 +49,7 @@ Handler addSelftest(CLI::App& app) {
          {iface::AreaQuery{0x1ff}, iface::AreaQuery{0x001}, iface::AreaQuery{0x104, true, 2}}) {
       const auto r = ref::areaIntegrate(image, q);
       const auto g = gpu.run(image, q);
-      double absSum = 0;
-      for (std::size_t i = 0; i < map.size(); ++i)
-        if ((raster[i] & q.classMask) && (!q.useLabel || labels[i] == q.label) && std::isfinite(map[i]))
-          absSum += map[i];
+      const double absSum = ref::areaAbsSum(image, q);
       const bool ok = g.count == r.count && g.validCount == r.validCount && g.minX == r.minX && g.maxX == r.maxX &&
                       g.minY == r.minY && g.maxY == r.maxY && std::abs(g.sum - r.sum) <= gpu.sumTolerance() * absSum;
       std::printf("area_integrate %ux%u class 0x%03x%s: gpu %.6f mm2 / ref %.6f mm2, %llu px  %s\n", w, h, q.classMask,

@@ -18,11 +18,9 @@ namespace {
 // Classes a model confuses each class with (paper 000's nine classes).
 const std::vector<int> kConfusable[9] = {{5, 7}, {7, 2}, {3, 5, 1}, {2}, {2, 5}, {2, 0}, {8}, {1}, {6}};
 
-double unitHash(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
-  return (hash3(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b),
-                static_cast<std::uint32_t>(seed ^ (seed >> 29))) +
-          0.5) /
-         4294967296.0;
+double seededUnit(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
+  return unitHash(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b),
+                  static_cast<std::uint32_t>(seed ^ (seed >> 29)));
 }
 
 // Sample points of a defect on its surface (mm): every ~5 mm along a crack, a grid inside an area defect.
@@ -140,7 +138,7 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
     const int pixels = cv::countNonZero(full);
     if (pixels == 0) continue;
     L.observed.push_back(d.id);
-    if (unitHash(seed, 0xB11D, static_cast<std::uint64_t>(d.id)) < o.systematicMiss) continue;  // a blind spot
+    if (seededUnit(seed, 0xB11D, static_cast<std::uint64_t>(d.id)) < o.systematicMiss) continue;  // a blind spot
     const double sizePx = (d.isCrack() ? lengthPx : std::sqrt(static_cast<double>(pixels))) * scale;
     const Vector3d centre = w.scene.surfaces[d.surface].point(0.5 * (d.lo.x() + d.hi.x()), 0.5 * (d.lo.y() + d.hi.y()));
     const double cosView = std::abs((centre - pose.center()).normalized().dot(w.scene.surfaces[d.surface].normal()));

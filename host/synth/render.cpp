@@ -14,10 +14,8 @@ World::World(Scene s, std::vector<Defect> d, std::uint64_t seed)
 namespace {
 
 double hashUnit(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
-  return (hash3(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b),
-                static_cast<std::uint32_t>(seed ^ (seed >> 32))) +
-          0.5) /
-         4294967296.0;
+  return unitHash(static_cast<std::int64_t>(a), static_cast<std::int64_t>(b),
+                  static_cast<std::uint32_t>(seed ^ (seed >> 32)));
 }
 double hashGauss(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
   const double u1 = hashUnit(seed, a, b), u2 = hashUnit(seed + 0x51ED, a, b);

@@ -14,6 +14,10 @@ namespace dm::synth {
 // Hash-based noise, deterministic across platforms.
 std::uint32_t hash3(std::int64_t x, std::int64_t y, std::uint32_t seed);
 double valueNoise(double x, double y, std::uint32_t seed);  // [0, 1)
+// hash3 mapped into (0, 1).
+inline double unitHash(std::int64_t a, std::int64_t b, std::uint32_t seed) {
+  return (hash3(a, b, seed) + 0.5) / 4294967296.0;
+}
 
 // Things on the surface a defect detector mistakes for defects (paper 000: lighting, stains, joints).
 struct Distractor {

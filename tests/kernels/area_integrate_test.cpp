@@ -23,14 +23,6 @@ using iface::AreaResult;
 
 namespace {
 
-double absSum(const test::RandomAreaImage& im, const AreaQuery& q) {
-  double s = 0;
-  for (std::size_t i = 0; i < im.map.size(); ++i)
-    if ((im.raster[i] & q.classMask) && (!q.useLabel || im.labels[i] == q.label) && std::isfinite(im.map[i]))
-      s += std::abs(im.map[i]);
-  return s;
-}
-
 void checkAgainstRef(engine::AreaIntegrate& gpu, const test::RandomAreaImage& im, const AreaQuery& q) {
   const AreaImage view{im.width, im.height, im.map, im.raster, im.labels};
   const AreaResult r = ref::areaIntegrate(view, q);
@@ -44,7 +36,7 @@ void checkAgainstRef(engine::AreaIntegrate& gpu, const test::RandomAreaImage& im
   CHECK(g.maxX == r.maxX);
   CHECK(g.maxY == r.maxY);
   CHECK(std::isfinite(g.sum));
-  CHECK(std::abs(g.sum - r.sum) <= gpu.sumTolerance() * absSum(im, q));
+  CHECK(std::abs(g.sum - r.sum) <= gpu.sumTolerance() * ref::areaAbsSum(view, q));
 }
 
 }  // namespace
