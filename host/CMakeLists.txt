@@ -18,7 +18,12 @@ add_library(defectmap_host STATIC
   detect/masks.cpp
   detect/annotations.cpp
   detect/tiles.cpp
-  detect/classical.cpp)
+  detect/classical.cpp
+  io/atomic_write.cpp
+  io/colmap_model.cpp
+  io/calibration.cpp
+  io/poses.cpp
+  io/dataset.cpp)
 target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs nlohmann_json::nlohmann_json
   Threads::Threads OpenMP::OpenMP_CXX lz4)

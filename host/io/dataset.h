@@ -1,0 +1,45 @@
+// A dataset: the RGB and depth cameras, the depth->RGB transform, the depth unit, the frames (RGB, depth,
+// masks), and optionally known camera poses, from a `dataset.json` (README: "Input formats"). Paths inside
+// are relative to the file's folder. Loading checks the description and that every named file exists; image
+// contents are read per frame, when a stage streams them.
+#pragma once
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geom/camera.h"
+#include "geom/pose.h"
+
+namespace dm::io {
+
+struct Frame {
+  std::string name;  // unique; COLMAP image names are matched against it and the RGB file name
+  std::filesystem::path rgb, depth;
+  std::filesystem::path masks;  // .txt YOLO-seg, .json labelme, .png label map; empty: none
+  std::optional<double> timestamp;
+  std::optional<geom::Pose> pose;  // world -> camera (mm), when the dataset has known poses
+};
+
+struct Dataset {
+  std::filesystem::path root, file;  // folder and dataset.json
+  geom::Camera rgb, depth;           // depth == rgb geometry when registered
+  bool depthRegistered = false;      // depth already in RGB geometry
+  geom::Pose depthToRgb;             // mm
+  double depthScaleMm = 1.0;         // depth value * depthScaleMm = mm
+  std::vector<std::uint16_t> depthInvalid;  // values meaning "no measurement" besides 0 (e.g. 65535)
+  std::vector<Frame> frames;
+  std::vector<std::string> modelClassNames;  // the masks' class ids in order (empty: DESIGN.md's nine)
+  std::map<std::string, std::string> classAliases;
+  std::string posesSource;                   // where known poses came from ("" when none)
+  bool hasPoses() const;
+};
+
+// Throws FormatError naming dataset.json (or the file it refers to) and the problem.
+Dataset loadDataset(const std::filesystem::path& file);
+
+// Reads a frame's depth as uint16 in the dataset's units (invalid values set to 0), checking size and type.
+std::vector<std::uint16_t> readDepth(const Dataset& d, const Frame& f);
+
+}  // namespace dm::io
