@@ -1,6 +1,7 @@
 #include "poses.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <charconv>
 #include <cmath>
 #include <sstream>
@@ -44,7 +45,9 @@ geom::Pose fromMatrix(const Eigen::Matrix4d& m, const std::string& source, const
   if (!((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-3) || !(R.determinant() > 0) ||
       !(m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).isZero(1e-9))
     throw formatError(source, where, "not a rigid 4x4 transform");
-  const geom::Pose cw{R, m.topRightCorner<3, 1>() * 1000.0};
+  // Files round their matrices: use the nearest rotation so the inverse keeps the camera centre exact.
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const geom::Pose cw{svd.matrixU() * svd.matrixV().transpose(), m.topRightCorner<3, 1>() * 1000.0};
   return cw.inverse();
 }
 
