@@ -26,7 +26,8 @@ add_library(defectmap_host STATIC
   io/dataset.cpp
   quantify/surface_sampler.cpp
   quantify/skeleton.cpp
-  quantify/crack.cpp)
+  quantify/crack.cpp
+  quantify/area.cpp)
 target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json
   Threads::Threads OpenMP::OpenMP_CXX lz4)

@@ -59,15 +59,21 @@ Aligner::Aligner(engine::Context* ctx, const geom::Camera& depth, const geom::Ca
   if (!(o.outScale > 0 && o.outScale <= 1)) throw std::invalid_argument("align: output scale must be in (0, 1]");
   if (!(depthScaleMm > 0)) throw std::invalid_argument("align: depth scale must be > 0 mm per unit");
   project_ = projectParams(depth, out_, depthToRgb, depthScaleMm);
-  // Difference baseline: about one depth pixel, in output pixels.
+  // Difference baseline: four depth pixels, in output pixels. Over one, the depth noise of a ToF sensor tilts
+  // the normals by ~10 degrees at random, and 1/cos inflates the area by ~2 % (measured at 600 mm with the
+  // Femto Bolt-like noise); the bias falls with the square of the baseline.
+  const double depthPx = std::max(1.0, out_.fx / depth.fx);
   const std::uint32_t step =
-      o.areaStep > 0 ? o.areaStep : static_cast<std::uint32_t>(std::max(1.0, std::round(out_.fx / depth.fx)));
+      o.areaStep > 0 ? o.areaStep : static_cast<std::uint32_t>(std::max(1.0, std::round(4 * depthPx)));
+  // A neighbour `step` pixels away on a surface at the steepest accepted incidence differs in depth in
+  // proportion to the baseline: the relative edge margin grows with it.
+  const float scaleEdgeRel = options_.edgeRel * static_cast<float>(std::max(1.0, step / depthPx));
   scale_ = {static_cast<std::uint32_t>(out_.width),
             static_cast<std::uint32_t>(out_.height),
             static_cast<float>(out_.fx),
             static_cast<float>(out_.fy),
             options_.edgeAbsMm,
-            options_.edgeRel,
+            scaleEdgeRel,
             0,
             step};
   depthRays_ = rayMap(depth);

@@ -31,7 +31,7 @@ struct AlignOptions {
   float edgeAbsMm = 10;        // depth discontinuity: spread > edgeAbsMm + edgeRel * depth (noise margin)
   float edgeRel = 0;           // 0: sqrt(2) tan(80 deg) / depth fx, so a surface seen at up to 80 degrees
                                // incidence (a ToF sensor's limit) stays connected across a diagonal depth pixel
-  std::uint32_t areaStep = 0;  // footprint-area difference baseline (px); 0: one depth pixel's width
+  std::uint32_t areaStep = 0;  // footprint-area difference baseline (px); 0: four depth pixels (noise)
 };
 
 struct AlignedFrame {

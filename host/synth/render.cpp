@@ -171,7 +171,15 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
       int best = -1, bestCount = 0;
       for (auto [id, c] : cover)
         if (c > bestCount) best = id, bestCount = c;
-      f.instance.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(best + 1);
+      // The defect covering most of the pixel. An area defect must also cover more of it than the background
+      // does (a tie keeps the pixel centre's answer), so its mask neither grows nor shrinks it on average; a
+      // crack marks every pixel it crosses, however thin.
+      if (best >= 0 && w.defects[best].isCrack())
+        f.instance.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(best + 1);
+      else if (2 * bestCount > n * n)
+        f.instance.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(best + 1);
+      else if (2 * bestCount < n * n)
+        f.instance.at<std::uint16_t>(v, u) = 0;
     }
   }
   if (keepLinear) {

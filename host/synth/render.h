@@ -32,7 +32,8 @@ RayTable makeRayTable(const geom::Camera& cam, int perPixelSide);
 
 struct RgbFrame {
   cv::Mat bgr;       // CV_8UC3
-  cv::Mat instance;  // CV_16U: defect id + 1 covering most of the pixel (0 none)
+  cv::Mat instance;  // CV_16U: defect id + 1 covering most of the pixel (0 none); an area defect only where it
+                     // covers more than half the pixel, a crack wherever it crosses it
   cv::Mat zbuf;      // CV_32F: camera-frame z (mm) at the pixel centre, 0 where nothing is hit
   cv::Mat surface;   // CV_8U: surface index at the pixel centre, 255 none
   cv::Mat linear;    // CV_32FC3 (RGB order): linear radiance before gamma and noise, when asked for

@@ -1,0 +1,39 @@
+// Area measurement of a defect region in one view (paper 000 §2.6.2): the area_integrate kernel (GPU, or its
+// reference with ctx == nullptr) over the region, once over the paper's Σ sx·sy (exact only for a surface
+// facing the camera) and once over the tilt-aware footprint area; the region's extent on the surface
+// (principal axes of its back-projected pixels, 2nd-98th percentile); and a 95 % uncertainty from the
+// boundary (half a pixel all round) and the depth noise.
+#pragma once
+#include <opencv2/core.hpp>
+#include <span>
+
+#include "crack.h"
+#include "geom/camera.h"
+
+namespace dm::engine {
+class Context;
+}
+
+namespace dm::quantify {
+
+struct AreaOptions {
+  double depthSigmaBaseMm = 0.5, depthSigmaRel = 0.001;
+};
+
+struct AreaMeasurement {
+  Measured area;           // mm², tilt-aware footprint
+  Measured areaScaleMap;   // mm², Σ sx·sy
+  Measured length, width;  // mm, extent along the region's major and minor surface axes
+  std::uint64_t pixels = 0, validPixels = 0;  // region pixels, and those with a footprint (not at a depth edge)
+  double perimeterPx = 0;
+  double meanDepthMm = 0;
+  double pixelSizeMm = 0;
+};
+
+// `region`: CV_8U (non-zero inside) at the maps' size; `depth`, `sx`, `sy`, `area` from the scale-map stage.
+// Pixels without a footprint (near depth edges) get the region's mean footprint.
+AreaMeasurement measureArea(engine::Context* ctx, const cv::Mat& region, const geom::Camera& camera,
+                            std::span<const float> depth, std::span<const float> sx, std::span<const float> sy,
+                            std::span<const float> area, const AreaOptions& options = {});
+
+}  // namespace dm::quantify
