@@ -10,14 +10,16 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # -Wno-missing-field-initializers: Vulkan structs are initialised as {VK_STRUCTURE_TYPE_...}, the rest zero.
-add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# -Wno-restrict: GCC 12 reports std::string concatenations as overlapping memcpy (its bug 105329).
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wno-restrict)
 
 option(DEFECTMAP_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEFECTMAP_BUILD_BENCH "Build defectmap-bench" ON)
 
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)
+find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)

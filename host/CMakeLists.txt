@@ -27,9 +27,20 @@ add_library(defectmap_host STATIC
   quantify/surface_sampler.cpp
   quantify/skeleton.cpp
   quantify/crack.cpp
-  quantify/area.cpp)
+  quantify/area.cpp
+  quantify/grades.cpp
+  quantify/views.cpp
+  quantify/defect_record.cpp
+  sfm/densify.cpp
+  sfm/metric_scale.cpp
+  detect/frame_masks.cpp
+  run/config.cpp
+  report/defects_json.cpp
+  report/ply.cpp
+  report/inspection_map.cpp
+  report/ifc.cpp)
 target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json
+target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json yaml-cpp
   Threads::Threads OpenMP::OpenMP_CXX lz4)
 
 add_executable(defectmap
@@ -40,3 +51,16 @@ add_executable(defectmap
 target_link_libraries(defectmap PRIVATE defectmap_host defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(defectmap PRIVATE DEFECTMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The built-in grade tables, embedded so the program needs no data files beside it.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/quantify/grades.json DEFECTMAP_GRADES_JSON)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/grades_data.h.in
+  "// Generated from host/quantify/grades.json.\n#pragma once\ninline constexpr const char* kGradesJson = R\"dmgrades(@DEFECTMAP_GRADES_JSON@)dmgrades\";\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/generated/grades_data.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/grades_data.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/quantify/grades.json)
+target_include_directories(defectmap_host PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/report/defects.schema.json DEFECTMAP_DEFECTS_SCHEMA)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/defects_schema.h.in
+  "// Generated from host/report/defects.schema.json.\n#pragma once\ninline constexpr const char* kDefectsSchema = R\"dmschema(@DEFECTMAP_DEFECTS_SCHEMA@)dmschema\";\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/generated/defects_schema.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/defects_schema.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report/defects.schema.json)

@@ -13,8 +13,10 @@ namespace fs = std::filesystem;
 
 fs::path temporarySibling(const fs::path& path) {
   static std::atomic<unsigned> counter{0};
-  return path.parent_path() /
-         ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::string name(1, '.');
+  name.append(path.filename().string()).append(".tmp").append(std::to_string(::getpid()));
+  name.append(1, '-').append(std::to_string(counter++));
+  return path.parent_path() / name;
 }
 
 void commitAtomic(const fs::path& temporary, const fs::path& path) {

@@ -1,0 +1,60 @@
+// One defect as the pipeline reports it: where it is, how it was voted, where it was measured, what was
+// measured (the median over the views it was measured in, each view's own figures kept) and its grades.
+#pragma once
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "area.h"
+#include "crack.h"
+#include "grades.h"
+#include "views.h"
+
+namespace dm::quantify {
+
+struct Value {
+  std::string key;  // e.g. "mean_width_mm"
+  double value = 0, uncertainty = 0;
+  std::string unit;  // "mm", "mm2", "deg"
+};
+
+struct MeasuredView {
+  int frame = 0;
+  std::string image;
+  int hits = 0;
+  double distanceMm = 0;
+  cv::Rect box;
+  int regionPixels = 0, regionComponents = 0;
+  std::vector<Value> values;
+  bool belowResolution = false;
+  double resolutionLimitMm = 0;
+  // For the report's drawing: the crack's skeleton is not kept; the region outline is redrawn from the mask.
+};
+
+struct DefectRecord {
+  int id = 0, cls = 0;
+  std::size_t points = 0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero(), extent = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  double meanVd = 0, meanVc = 0;
+  std::vector<MeasuredView> views;  // best first; views[0] is the representative image
+  std::vector<Value> values;        // medians over views
+  bool belowResolution = false;
+  double resolutionLimitMm = 0;
+  std::vector<Grade> grades;
+  const Value* find(const std::string& key) const {
+    for (const auto& v : values)
+      if (v.key == key) return &v;
+    return nullptr;
+  }
+};
+
+std::vector<Value> crackValues(const CrackMeasurement& m);
+std::vector<Value> areaValues(const AreaMeasurement& m);
+// Per key, the median value and the median uncertainty over the views that measured it.
+std::vector<Value> medianValues(const std::vector<MeasuredView>& views);
+// Grades by every table of the record's class whose measure it has.
+void gradeRecord(DefectRecord& r, const std::vector<GradeTable>& tables);
+
+}  // namespace dm::quantify

@@ -1,0 +1,82 @@
+#include "defects_json.h"
+
+#include <map>
+
+#include "defects_schema.h"
+#include "synth/classes.h"
+
+namespace dm::report {
+
+using nlohmann::json;
+
+namespace {
+
+json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+json values(const std::vector<quantify::Value>& vs) {
+  json j = json::object();
+  for (const auto& v : vs) j[v.key] = {{"value", v.value}, {"uncertainty", v.uncertainty}, {"unit", v.unit}};
+  return j;
+}
+
+}  // namespace
+
+std::string defectsSchema() { return kDefectsSchema; }
+
+json defectsJson(const std::vector<quantify::DefectRecord>& defects, const DefectsSummary& s,
+                 const std::vector<quantify::GradeTable>& standards) {
+  json j;
+  j["format"] = "defectmap-defects";
+  j["version"] = 1;
+  j["units"] = {{"length", "mm"}, {"area", "mm2"}, {"angle", "deg"}};
+  j["scene"] = s.scene;
+  j["poses"] = s.poses;
+  j["frames"] = s.frames;
+  j["frames_used"] = s.framesUsed;
+  j["points"] = s.points;
+  j["defect_points"] = s.defectPoints;
+  j["class_names"] = json::array();
+  for (auto n : kClassNames) j["class_names"].push_back(std::string(n));
+  j["standards"] = json::array();
+  for (const auto& t : standards) j["standards"].push_back({{"id", t.id}, {"title", t.title}, {"source", t.source}});
+  std::map<std::string, int> byClass;
+  std::map<std::string, std::map<std::string, int>> byGrade;
+  j["defects"] = json::array();
+  for (const auto& d : defects) {
+    ++byClass[std::string(kClassNames[d.cls])];
+    json e;
+    e["id"] = d.id;
+    e["class"] = d.cls;
+    e["class_name"] = std::string(kClassNames[d.cls]);
+    e["points"] = d.points;
+    e["centroid_mm"] = vec3(d.centroid);
+    e["extent_mm"] = vec3(d.extent);
+    e["axes"] = {vec3(d.axes.col(0)), vec3(d.axes.col(1)), vec3(d.axes.col(2))};
+    e["vote"] = {{"mean_vd", d.meanVd}, {"mean_vc", d.meanVc}};
+    e["views"] = json::array();
+    for (const auto& v : d.views)
+      e["views"].push_back({{"frame", v.frame},
+                            {"image", v.image},
+                            {"hits", v.hits},
+                            {"distance_mm", v.distanceMm},
+                            {"region", {{"bbox", {v.box.x, v.box.y, v.box.width, v.box.height}},
+                                        {"pixels", v.regionPixels},
+                                        {"components", v.regionComponents}}},
+                            {"measurements", values(v.values)}});
+    e["representative"] = d.views.empty() ? json(nullptr) : e["views"][0];
+    e["measurements"] = values(d.values);
+    e["below_resolution"] = d.belowResolution;
+    if (d.cls == 0) e["resolution_limit_mm"] = d.resolutionLimitMm;
+    e["grades"] = json::array();
+    for (const auto& g : d.grades) {
+      e["grades"].push_back({{"standard", g.standard}, {"grade", g.grade}, {"borderline", g.borderline},
+                             {"other_grade", g.borderline ? json(g.otherGrade) : json(nullptr)}});
+      ++byGrade[g.standard][g.grade];
+    }
+    j["defects"].push_back(std::move(e));
+  }
+  j["summary"] = {{"defects", defects.size()}, {"by_class", byClass}, {"by_grade", byGrade}};
+  return j;
+}
+
+}  // namespace dm::report
