@@ -33,12 +33,18 @@ add_library(defectmap_host STATIC
   quantify/defect_record.cpp
   sfm/densify.cpp
   sfm/metric_scale.cpp
+  sfm/colmap_runner.cpp
   detect/frame_masks.cpp
   run/config.cpp
   report/defects_json.cpp
   report/ply.cpp
   report/inspection_map.cpp
-  report/ifc.cpp)
+  report/ifc.cpp
+  report/html_report.cpp
+  run/progress.cpp
+  run/stage_cache.cpp
+  run/reconstruct.cpp
+  run/pipeline.cpp)
 target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json yaml-cpp
   Threads::Threads OpenMP::OpenMP_CXX lz4)
@@ -47,7 +53,8 @@ add_executable(defectmap
   cli/main.cpp
   cli/info.cpp
   cli/selftest.cpp
-  cli/synth_cmd.cpp)
+  cli/synth_cmd.cpp
+  cli/run_cmd.cpp)
 target_link_libraries(defectmap PRIVATE defectmap_host defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(defectmap PRIVATE DEFECTMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

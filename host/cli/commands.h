@@ -11,5 +11,7 @@ using Handler = std::function<int()>;
 Handler addInfo(CLI::App& app);
 Handler addSelftest(CLI::App& app);
 Handler addSynth(CLI::App& app);
+Handler addRun(CLI::App& app);
+Handler addDemo(CLI::App& app);
 
 }  // namespace dm::cli

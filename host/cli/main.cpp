@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   reg(dm::cli::addInfo(app));
   reg(dm::cli::addSelftest(app));
   reg(dm::cli::addSynth(app));
+  reg(dm::cli::addRun(app));
+  reg(dm::cli::addDemo(app));
 
   try {
     app.parse(argc, argv);

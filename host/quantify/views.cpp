@@ -54,7 +54,7 @@ std::vector<ViewHits> bestViews(std::vector<ViewHits> hits, int k) {
 }
 
 Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
-                double minShare) {
+                double minShare, int nearPx) {
   const std::uint16_t bit = static_cast<std::uint16_t>(1u << inst.cls);
   cv::Mat classMask(mask.size(), CV_8U);
   for (int y = 0; y < mask.rows; ++y)
@@ -63,9 +63,11 @@ Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const ge
   cv::connectedComponents(classMask, labels, 8, CV_32S);
   std::map<int, int> count;
   int total = 0;
+  cv::Mat near = cv::Mat::zeros(mask.size(), CV_8U);
   forEachHit(inst, camera, pose, mask, [&](int u, int v, double) {
     ++count[labels.at<int>(v, u)];
     ++total;
+    cv::circle(near, {u, v}, nearPx, 255, cv::FILLED);
   });
   Region r;
   r.mask = cv::Mat::zeros(mask.size(), CV_8U);
@@ -75,6 +77,9 @@ Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const ge
     r.mask.setTo(255, labels == label);
     ++r.components;
   }
+  // Only the part of those components near the instance's points: one mask region can hold two instances
+  // (crossing cracks split by direction, a detection spanning two defects).
+  cv::bitwise_and(r.mask, near, r.mask);
   r.pixels = cv::countNonZero(r.mask);
   if (r.pixels > 0) r.box = cv::boundingRect(r.mask);
   return r;

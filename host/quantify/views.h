@@ -36,8 +36,9 @@ struct Region {
   cv::Rect box;             // bounding box
   int pixels = 0, components = 0, hits = 0;
 };
-// The components of the class's mask that at least `minShare` of the projected points' hits fall in.
+// The components of the class's mask that at least `minShare` of the projected points' hits fall in, within
+// `nearPx` of a projected point (a few point spacings, so the instance's own part of a shared region).
 Region regionOf(const InstancePoints& instance, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
-                double minShare = 0.05);
+                double minShare = 0.05, int nearPx = 8);
 
 }  // namespace dm::quantify

@@ -1,0 +1,105 @@
+// `defectmap run` and `defectmap demo`: the pipeline on a dataset, or on the built-in synthetic scene.
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "commands.h"
+#include "run/config.h"
+#include "run/pipeline.h"
+#include "synth/synth.h"
+
+namespace dm::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void addRunOptions(CLI::App* cmd, run::RunConfig& c, std::string& config) {
+  cmd->add_option("--config", config, "config file (YAML or JSON; every option, see README 'Config')");
+  cmd->add_option("--device", c.device, "auto, gpu, lavapipe, ref (reference kernels, no Vulkan) or a device index")
+      ->capture_default_str();
+  cmd->add_flag("--resume", c.resume, "reuse finished stages from OUT/stages when their inputs and options are unchanged");
+  cmd->add_option("--detector", c.detector, "masks (the dataset's mask files) or classical (built-in, no model)")
+      ->capture_default_str();
+}
+
+int report(const run::RunSummary& s) {
+  std::printf("defectmap: %zu defects from %zu points (%zu defect points), %d frames, on %s\n", s.defects, s.points,
+              s.defectPoints, s.framesUsed, s.device.c_str());
+  for (const auto& st : s.stages) std::printf("  %-12s %8.2f s%s\n", st.name.c_str(), st.seconds, st.resumed ? " (resumed)" : "");
+  std::printf("report: %s\n", (s.out / "report.html").string().c_str());
+  return 0;
+}
+
+void logToFile(const fs::path& out) {
+  fs::create_directories(out);
+  auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((out / "run.log").string(), false);
+  spdlog::default_logger()->sinks().push_back(sink);
+}
+
+}  // namespace
+
+Handler addRun(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "Run the pipeline on a dataset: defects with class, place and size in mm");
+  auto c = std::make_shared<run::RunConfig>();
+  auto config = std::make_shared<std::string>();
+  auto scene = std::make_shared<std::string>(), out = std::make_shared<std::string>(), sparse = std::make_shared<std::string>();
+  cmd->add_option("SCENE", *scene, "dataset.json, or the folder holding it")->required();
+  cmd->add_option("--out", *out, "run folder (created; an earlier run folder is reused)")->required();
+  cmd->add_option("--sparse", *sparse, "an existing COLMAP model (text or binary) instead of reconstructing");
+  addRunOptions(cmd, *c, *config);
+  return [=] {
+    run::RunConfig cfg = *c;
+    if (!config->empty()) {
+      const std::string device = cfg.device, detector = cfg.detector;
+      run::applyConfigFile(*config, cfg);
+      // The command line wins over the file where it was given.
+      if (cmd->count("--device")) cfg.device = device;
+      if (cmd->count("--detector")) cfg.detector = detector;
+    }
+    if (cfg.detector != "masks" && cfg.detector != "classical")
+      throw std::invalid_argument("--detector must be masks or classical");
+    cfg.scene = *scene;
+    cfg.out = *out;
+    cfg.sparse = *sparse;
+    run::checkRunFolder(cfg.out);
+    logToFile(cfg.out);
+    return report(run::runPipeline(cfg));
+  };
+}
+
+Handler addDemo(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "Generate the built-in synthetic scene (preset ci) and run the pipeline on it");
+  auto c = std::make_shared<run::RunConfig>();
+  auto config = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("defectmap-demo");
+  cmd->add_option("--out", *out, "demo folder: scene/ (the generated dataset) and run/ (the results)")->capture_default_str();
+  addRunOptions(cmd, *c, *config);
+  return [=] {
+    run::RunConfig cfg = *c;
+    if (!config->empty()) run::applyConfigFile(*config, cfg);
+    const fs::path root = *out, scene = root / "scene";
+    run::checkRunFolder(root / "run");
+    if (!fs::exists(scene / "dataset.json")) {
+      synth::SynthOptions so;
+      so.preset = "ci";
+      so.force = fs::exists(scene);
+      std::printf("demo: generating the synthetic scene in %s\n", scene.string().c_str());
+      std::fflush(stdout);
+      synth::generateDataset(so, scene, {});
+    } else {
+      std::printf("demo: using the scene already in %s\n", scene.string().c_str());
+    }
+    cfg.scene = scene / "dataset.json";
+    cfg.out = root / "run";
+    logToFile(cfg.out);
+    const int rc = report(run::runPipeline(cfg));
+    std::printf("evaluate: defectmap eval --gt %s --pred %s\n", (scene / "gt.json").string().c_str(),
+                (cfg.out / "defects.json").string().c_str());
+    return rc;
+  };
+}
+
+}  // namespace dm::cli
