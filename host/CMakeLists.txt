@@ -15,6 +15,7 @@ add_library(defectmap_host STATIC
   scale/align.cpp
   vote/vote.cpp
   eval/detection_eval.cpp
+  eval/ground_truth.cpp
   detect/masks.cpp
   detect/annotations.cpp
   detect/tiles.cpp
@@ -54,7 +55,8 @@ add_executable(defectmap
   cli/info.cpp
   cli/selftest.cpp
   cli/synth_cmd.cpp
-  cli/run_cmd.cpp)
+  cli/run_cmd.cpp
+  cli/eval_cmd.cpp)
 target_link_libraries(defectmap PRIVATE defectmap_host defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(defectmap PRIVATE DEFECTMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -13,5 +13,6 @@ Handler addSelftest(CLI::App& app);
 Handler addSynth(CLI::App& app);
 Handler addRun(CLI::App& app);
 Handler addDemo(CLI::App& app);
+Handler addEval(CLI::App& app);
 
 }  // namespace dm::cli

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   reg(dm::cli::addSynth(app));
   reg(dm::cli::addRun(app));
   reg(dm::cli::addDemo(app));
+  reg(dm::cli::addEval(app));
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,121 @@
+// `defectmap eval`: predicted defects (defects.json and the points.ply beside it) against the synthetic
+// ground truth (gt.json): paper 000's detection protocol (a prediction matches a GT defect of its class when
+// at least 30 % of its points lie on it, each GT defect matched once) and the measurement errors of the
+// matched defects by class.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "eval/detection_eval.h"
+#include "eval/ground_truth.h"
+#include "io/format_error.h"
+#include "report/ply.h"
+#include "synth/classes.h"
+
+namespace dm::cli {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+Handler addEval(CLI::App& app) {
+  auto* cmd = app.add_subcommand("eval", "Score defects.json against a synthetic scene's gt.json (precision, recall, F1, measurement errors)");
+  auto gtPath = std::make_shared<std::string>(), predPath = std::make_shared<std::string>();
+  auto asJson = std::make_shared<bool>(false);
+  auto tol = std::make_shared<double>(6.0);
+  cmd->add_option("--gt", *gtPath, "gt.json of a defectmap synth scene")->required();
+  cmd->add_option("--pred", *predPath, "defects.json of a run (its points.ply must be beside it)")->required();
+  cmd->add_option("--tolerance", *tol, "a point lies on a GT defect within this distance of its geometry (mm)")->capture_default_str();
+  cmd->add_flag("--json", *asJson, "print the figures as JSON");
+  return [=] {
+    const auto gt = eval::readGroundTruth(*gtPath);
+    std::ifstream in(*predPath);
+    if (!in) throw io::FormatError(*predPath + ": cannot be opened");
+    json pred;
+    try {
+      pred = json::parse(in);
+    } catch (const json::exception& e) {
+      throw io::FormatError(*predPath + ": not valid JSON (" + e.what() + ")");
+    }
+    if (pred.value("format", "") != "defectmap-defects") throw io::FormatError(*predPath + ": not a defectmap defects.json");
+    const fs::path plyPath = fs::path(*predPath).parent_path() / "points.ply";
+    const auto cloud = report::readPly(plyPath);
+    std::map<int, std::size_t> indexOfId;
+    std::vector<eval::PredictedInstance> instances;
+    for (const auto& d : pred.at("defects")) {
+      indexOfId[d.at("id").get<int>()] = instances.size();
+      instances.push_back({d.at("class").get<int>(), {}});
+    }
+    for (std::size_t i = 0; i < cloud.points.size(); ++i)
+      if (cloud.instance[i] >= 0 && indexOfId.count(cloud.instance[i]))
+        instances[indexOfId[cloud.instance[i]]].points.push_back(static_cast<std::uint32_t>(i));
+    std::vector<int> gtClass;
+    for (const auto& d : gt.defects) gtClass.push_back(d.cls);
+    const auto score = eval::scoreDetections(instances, gtClass, [&](std::uint32_t p) {
+      return gt.near(cloud.points[p].cast<double>(), *tol);
+    });
+    // Measurement errors of matched defects.
+    json byClass = json::object();
+    std::vector<double> widthErr, lengthErr;
+    std::map<int, std::vector<double>> areaErr;
+    json matches = json::array();
+    std::size_t k = 0;
+    for (const auto& d : pred.at("defects")) {
+      const int g = score.matchOf[k++];
+      if (g < 0) continue;
+      const auto& truth = gt.defects[g];
+      const auto& m = d.at("measurements");
+      json e = {{"id", d.at("id")}, {"gt", g}, {"class", kClassNames[truth.cls]}};
+      if (truth.isCrack()) {
+        if (m.contains("mean_width_mm")) {
+          const double w = m["mean_width_mm"]["value"].get<double>();
+          widthErr.push_back(std::abs(w - truth.meanWidth));
+          e["mean_width_mm"] = {w, truth.meanWidth};
+        }
+        if (m.contains("length_mm")) {
+          const double l = m["length_mm"]["value"].get<double>();
+          lengthErr.push_back((l - truth.length) / truth.length);
+          e["length_mm"] = {l, truth.length};
+        }
+      } else if (m.contains("area_mm2")) {
+        const double a = m["area_mm2"]["value"].get<double>();
+        areaErr[truth.cls].push_back((a - truth.area) / truth.area);
+        e["area_mm2"] = {a, truth.area};
+      }
+      matches.push_back(e);
+    }
+    auto mean = [](const std::vector<double>& v, bool absolute) {
+      double s = 0;
+      for (double x : v) s += absolute ? std::abs(x) : x;
+      return v.empty() ? 0.0 : s / v.size();
+    };
+    json out = {{"ground_truth", score.groundTruth},
+                {"predicted", score.predicted},
+                {"true_positives", score.truePositives},
+                {"precision", score.precision()},
+                {"recall", score.recall()},
+                {"f1", score.f1()},
+                {"crack_width_mae_mm", mean(widthErr, true)},
+                {"crack_length_mean_abs_rel_error", mean(lengthErr, true)},
+                {"crack_length_mean_rel_error", mean(lengthErr, false)},
+                {"matched_cracks", widthErr.size()},
+                {"matches", matches}};
+    for (const auto& [c, v] : areaErr)
+      out["area_mean_abs_rel_error"][std::string(kClassNames[c])] = mean(v, true);
+    if (*asJson) {
+      std::printf("%s\n", out.dump(1).c_str());
+      return 0;
+    }
+    std::printf("detection: %d ground truth, %d predicted, %d matched: precision %.3f recall %.3f F1 %.3f\n",
+                score.groundTruth, score.predicted, score.truePositives, score.precision(), score.recall(), score.f1());
+    std::printf("cracks (%zu matched): mean width MAE %.3f mm, length error %.1f %% (mean |relative|)\n", widthErr.size(),
+                mean(widthErr, true), 100 * mean(lengthErr, true));
+    for (const auto& [c, v] : areaErr)
+      std::printf("%s (%zu matched): area error %.1f %% (mean |relative|)\n", std::string(kClassNames[c]).c_str(), v.size(),
+                  100 * mean(v, true));
+    return 0;
+  };
+}
+
+}  // namespace dm::cli
