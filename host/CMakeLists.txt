@@ -28,6 +28,7 @@ add_library(defectmap_host STATIC
   quantify/surface_sampler.cpp
   quantify/skeleton.cpp
   quantify/crack.cpp
+  quantify/crack_points.cpp
   quantify/area.cpp
   quantify/grades.cpp
   quantify/views.cpp

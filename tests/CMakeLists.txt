@@ -6,6 +6,7 @@ include(Catch)
 add_executable(defectmap_tests
   support/main.cpp
   support/gpu.cpp
+  support/ci_dataset.cpp
   engine/device_choice_test.cpp
   engine/grid_test.cpp
   engine/context_test.cpp
@@ -30,12 +31,15 @@ add_executable(defectmap_tests
   host/io/colmap_model_test.cpp
   host/io/dataset_test.cpp
   host/quantify/crack_test.cpp
-  host/quantify/area_test.cpp)
+  host/quantify/area_test.cpp
+  host/run/pipeline_test.cpp
+  host/run/cli_errors_test.cpp)
 target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(defectmap_tests PRIVATE defectmap_host defectmap_engine defectmap_ref defectmap_spirv_headers defectmap_testdata Catch2::Catch2)
 # Real test data lives beside the repository (../shared/data), never copied into it.
 target_compile_definitions(defectmap_tests PRIVATE DEFECTMAP_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache"
-  DEFECTMAP_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
+  DEFECTMAP_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data" DEFECTMAP_BIN="$<TARGET_FILE:defectmap>")
+add_dependencies(defectmap_tests defectmap)
 
 catch_discover_tests(defectmap_tests
   DISCOVERY_MODE PRE_TEST

@@ -29,6 +29,7 @@ struct MeasuredView {
   std::vector<Value> values;
   bool belowResolution = false;
   double resolutionLimitMm = 0;
+  bool truncated = false;  // the region touches the image border: the defect continues outside the view
   // For the report's drawing: the crack's skeleton is not kept; the region outline is redrawn from the mask.
 };
 
@@ -42,6 +43,7 @@ struct DefectRecord {
   std::vector<Value> values;        // medians over views
   bool belowResolution = false;
   double resolutionLimitMm = 0;
+  std::string lengthSource;  // cracks: "image" (a view sees it whole) or "points" (every view cuts it)
   std::vector<Grade> grades;
   const Value* find(const std::string& key) const {
     for (const auto& v : values)

@@ -62,11 +62,15 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
                             {"region", {{"bbox", {v.box.x, v.box.y, v.box.width, v.box.height}},
                                         {"pixels", v.regionPixels},
                                         {"components", v.regionComponents}}},
+                            {"truncated", v.truncated},
                             {"measurements", values(v.values)}});
     e["representative"] = d.views.empty() ? json(nullptr) : e["views"][0];
     e["measurements"] = values(d.values);
     e["below_resolution"] = d.belowResolution;
-    if (d.cls == 0) e["resolution_limit_mm"] = d.resolutionLimitMm;
+    if (d.cls == 0) {
+      e["resolution_limit_mm"] = d.resolutionLimitMm;
+      e["length_source"] = d.lengthSource.empty() ? json(nullptr) : json(d.lengthSource);
+    }
     e["grades"] = json::array();
     for (const auto& g : d.grades) {
       e["grades"].push_back({{"standard", g.standard}, {"grade", g.grade}, {"borderline", g.borderline},

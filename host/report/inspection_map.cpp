@@ -159,7 +159,11 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
     }
     pn.x = x;
     pn.y = y + titleH;
-    x += pn.w + margin;
+    char title[128];
+    std::snprintf(title, sizeof title, "surface %zu  (%.2f x %.2f m)", p + 1, (pl.u1 - pl.u0) / 1000, (pl.v1 - pl.v0) / 1000);
+    int base = 0;
+    const int titleW = cv::getTextSize(title, cv::FONT_HERSHEY_SIMPLEX, 0.55, 1, &base).width;
+    x += std::max(pn.w, titleW) + margin;
     rowH = std::max(rowH, pn.h);
     canvasW = std::max(canvasW, x);
     panels.push_back(pn);
@@ -251,7 +255,8 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
     cv::putText(img, name, {lx + 20, ly + 2}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     s << "<rect x=\"" << lx << "\" y=\"" << ly - 10 << "\" width=\"14\" height=\"14\" fill=\"" << hex(col) << "\"/>\n<text x=\""
       << lx + 20 << "\" y=\"" << ly + 2 << "\" font-size=\"13\">" << name << "</text>\n";
-    lx += 30 + 9 * static_cast<int>(name.size());
+    int base = 0;
+    lx += 40 + cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base).width;
   }
   s << "</svg>\n";
   std::vector<uchar> bytes;

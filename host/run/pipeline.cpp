@@ -24,6 +24,7 @@
 #include "progress.h"
 #include "quantify/area.h"
 #include "quantify/crack.h"
+#include "quantify/crack_points.h"
 #include "quantify/grades.h"
 #include "quantify/views.h"
 #include "reconstruct.h"
@@ -130,6 +131,8 @@ RunSummary runPipeline(const RunConfig& cfg) {
     if (!missing.empty())
       throw std::runtime_error(ds.file.string() + ": frame '" + missing.front() + "' has no masks (" +
                                std::to_string(missing.size()) + " frames lack them)");
+    if (std::all_of(ds.frames.begin(), ds.frames.end(), [](const io::Frame& f) { return fs::file_size(f.masks) == 0; }))
+      throw std::runtime_error(ds.file.string() + ": the mask files hold no masks at all (every one is empty)");
   }
   fs::create_directories(cfg.out / "stages");
   {
@@ -347,6 +350,8 @@ RunSummary runPipeline(const RunConfig& cfg) {
         mv.box = region.box;
         mv.regionPixels = region.pixels;
         mv.regionComponents = region.components;
+        mv.truncated = region.box.x <= 1 || region.box.y <= 1 || region.box.x + region.box.width >= cam.width - 1 ||
+                       region.box.y + region.box.height >= cam.height - 1;
         std::string label;
         if (inst[i].cls == 0) {
           const auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions);
@@ -417,7 +422,26 @@ RunSummary runPipeline(const RunConfig& cfg) {
     r.meanVc = vc / ci.points.size();
     for (const auto& h : chosen[i])
       if (measured[i].count(h.frame)) r.views.push_back(measured[i][h.frame]);
-    r.values = quantify::medianValues(r.views);
+    // Lengths from the views that see a crack whole; when every view cuts it, from its 3D points.
+    std::vector<quantify::MeasuredView> whole;
+    for (const auto& v : r.views)
+      if (!v.truncated) whole.push_back(v);
+    r.values = quantify::medianValues(whole.empty() ? r.views : whole);
+    if (r.cls == 0 && !r.views.empty()) {
+      const auto pl = quantify::crackLengthFromPoints(inst[i].points, cfg.densifyOptions.voxelMm);
+      const double u = 2 * std::hypot(0.02 * pl.length, 2 * cfg.densifyOptions.voxelMm);
+      r.values.push_back({"length_points_mm", pl.length, u, "mm"});
+      r.values.push_back({"end_to_end_points_mm", pl.endToEnd, 2 * std::hypot(0.01 * pl.endToEnd, 2 * cfg.densifyOptions.voxelMm), "mm"});
+      r.lengthSource = "image";
+      if (whole.empty()) {
+        // Widths still come from the images; the lengths from the points.
+        r.lengthSource = "points";
+        for (auto& v : r.values) {
+          if (v.key == "length_mm") v.value = pl.length, v.uncertainty = u;
+          if (v.key == "end_to_end_mm") v.value = pl.endToEnd, v.uncertainty = 2 * std::hypot(0.01 * pl.endToEnd, 2 * cfg.densifyOptions.voxelMm);
+        }
+      }
+    }
     int below = 0;
     std::vector<double> limits;
     for (const auto& v : r.views) below += v.belowResolution, limits.push_back(v.resolutionLimitMm);

@@ -1,5 +1,6 @@
 #include "progress.h"
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,7 +9,11 @@
 namespace dm::run {
 
 Progress::Progress(std::string stage, std::size_t total, bool quiet)
-    : stage_(std::move(stage)), total_(total), tty_(::isatty(2)), quiet_(quiet), start_(std::chrono::steady_clock::now()) {}
+    : stage_(std::move(stage)),
+      total_(total),
+      tty_(::isatty(2)),
+      quiet_(quiet || spdlog::get_level() > spdlog::level::info),
+      start_(std::chrono::steady_clock::now()) {}
 
 void Progress::tick(std::size_t n) {
   count_ += n;

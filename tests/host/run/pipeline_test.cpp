@@ -1,0 +1,99 @@
+// The pipeline end to end on small synthetic `ci` scenes: the GPU path and the reference kernels agree, two
+// runs give identical defects.json, --resume reuses the stages, and with exact masks the measurements match
+// the ground truth.
+#include <catch2/catch_test_macros.hpp>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "run/pipeline.h"
+#include "support/ci_dataset.h"
+
+using namespace dm;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+run::RunConfig config(const fs::path& scene, const fs::path& out, const std::string& device) {
+  run::RunConfig c;
+  c.scene = scene;
+  c.out = out;
+  c.device = device;
+  return c;
+}
+
+fs::path freshOut(const std::string& name) {
+  const fs::path out = fs::path(DEFECTMAP_TEST_CACHE_DIR) / "runs" / name;
+  fs::remove_all(out);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("run: the GPU path and the reference kernels give the same defects; runs repeat exactly; resume reuses stages",
+          "[run][slow]") {
+  const auto ds = test::ciDataset(512, 288, 128, false);
+  const auto gpuOut = freshOut("gpu"), refOut = freshOut("ref"), again = freshOut("gpu-again");
+  const auto g = run::runPipeline(config(ds.datasetJson, gpuOut, "lavapipe"));
+  const auto r = run::runPipeline(config(ds.datasetJson, refOut, "ref"));
+  for (const char* f : {"defects.json", "points.ply", "inspection_map.png", "inspection_map.svg", "report.html", "defects.ifc",
+                        "run.json", "sparse/images.txt"})
+    CHECK(fs::exists(gpuOut / f));
+  const json a = json::parse(slurp(gpuOut / "defects.json")), b = json::parse(slurp(refOut / "defects.json"));
+  REQUIRE(a["defects"].size() == b["defects"].size());
+  REQUIRE(g.defects > 3);
+  // Votes are integer counts and identical; areas are float sums, equal within the kernel's tolerance.
+  CHECK(a["defect_points"] == b["defect_points"]);
+  for (std::size_t i = 0; i < a["defects"].size(); ++i) {
+    const auto &x = a["defects"][i], &y = b["defects"][i];
+    CHECK(x["class"] == y["class"]);
+    CHECK(x["points"] == y["points"]);
+    for (const auto& [k, v] : x["measurements"].items()) {
+      const double p = v["value"].get<double>(), q = y["measurements"][k]["value"].get<double>();
+      INFO("defect " << i << " " << k << ": gpu " << p << ", ref " << q);
+      CHECK(std::abs(p - q) <= 1e-3 * std::max(1.0, std::abs(q)));
+    }
+  }
+  // Deterministic: a second GPU run writes the same bytes.
+  run::runPipeline(config(ds.datasetJson, again, "lavapipe"));
+  CHECK(slurp(again / "defects.json") == slurp(gpuOut / "defects.json"));
+  // Resume: the expensive stages are read back, the result is the same.
+  auto c = config(ds.datasetJson, gpuOut, "lavapipe");
+  c.resume = true;
+  const auto resumed = run::runPipeline(c);
+  int reused = 0;
+  for (const auto& s : resumed.stages) reused += s.resumed;
+  CHECK(reused == 3);  // reconstruct, densify, vote
+  CHECK(slurp(again / "defects.json") == slurp(gpuOut / "defects.json"));
+  // Changed options invalidate what depends on them.
+  c.vote.tau1 = 0.6;
+  const auto changed = run::runPipeline(c);
+  for (const auto& s : changed.stages)
+    if (s.name == "vote") CHECK(!s.resumed);
+}
+
+TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify][slow]") {
+  const auto ds = test::ciDataset(1280, 720, 256, true);
+  const auto out = freshOut("gt-masks");
+  run::runPipeline(config(ds.datasetJson, out, "lavapipe"));
+  std::string err;
+  const fs::path evalJson = out / "eval.json";
+  const int rc = test::runDefectmap("eval --gt " + ds.gtJson.string() + " --pred " + (out / "defects.json").string() + " --json",
+                                    err, evalJson.string());
+  REQUIRE(rc == 0);
+  const json e = json::parse(slurp(evalJson));
+  WARN("exact masks, 1280x720: P " << e["precision"] << " R " << e["recall"] << " F1 " << e["f1"] << ", crack width MAE "
+                                   << e["crack_width_mae_mm"] << " mm, length |rel| " << e["crack_length_mean_abs_rel_error"]
+                                   << ", areas " << e["area_mean_abs_rel_error"].dump());
+  CHECK(e["recall"].get<double>() >= 0.8);
+  CHECK(e["crack_width_mae_mm"].get<double>() <= 0.15);
+}
