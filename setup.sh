@@ -16,7 +16,10 @@ BASE=(
   colmap
   nlohmann-json3-dev libcli11-dev libspdlog-dev libyaml-cpp-dev libbenchmark-dev
   libopen3d-dev  # benchmark peer only (DBSCAN); the build works without it
+  python3-jsonschema  # the tests validate defects.json against its schema
 )
+# Node runs web-ifc, the IFC parser the tests check defects.ifc with; Debian's unless a node is already there.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then BASE+=(nodejs npm); fi
 # Packages taken from bookworm-backports (newer versions matter for these).
 BACKPORTS=(mesa-vulkan-drivers libcatch2-dev)
 
@@ -32,8 +35,19 @@ if installed mesa-vulkan-drivers; then
   if dpkg --compare-versions "$v" lt 24; then missing_bp+=(mesa-vulkan-drivers); fi
 fi
 
+# web-ifc from the npm registry, pinned by tests/support/ifc_check/package-lock.json (into its node_modules/).
+npm_setup() {
+  local dir
+  dir="$(cd "$(dirname "$0")" && pwd)/tests/support/ifc_check"
+  if [ ! -f "$dir/node_modules/web-ifc/package.json" ]; then
+    echo "setup: installing web-ifc (npm) for the IFC tests"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+}
+
 if [ ${#missing_base[@]} -eq 0 ] && [ ${#missing_bp[@]} -eq 0 ]; then
   echo "setup: all packages present"
+  npm_setup
   exit 0
 fi
 
@@ -52,4 +66,5 @@ fi
 if [ ${#missing_bp[@]} -gt 0 ]; then
   $SUDO apt-get install -y -qq --no-install-recommends -t bookworm-backports "${missing_bp[@]}"
 fi
+npm_setup
 echo "setup: done"

@@ -51,3 +51,20 @@ if(DEFECTMAP_BUILD_BENCH)
   add_test(NAME bench_smoke COMMAND defectmap-bench --reps 1 --cluster-points 20000 50000 --vote-points 20001 50000 --vote-views 7 65)
   set_tests_properties(bench_smoke PROPERTIES ENVIRONMENT "DEFECTMAP_VALIDATION=1" TIMEOUT 600)
 endif()
+
+# The README's first command ends in `defectmap demo`: run it once as a fixture, then check its outputs with
+# real third-party readers: the JSON Schema (python3-jsonschema) and the IFC (web-ifc under Node), and score
+# it with `defectmap eval`.
+set(DEMO_DIR ${CMAKE_BINARY_DIR}/test-demo)
+add_test(NAME demo_run COMMAND ${CMAKE_COMMAND} -E env DEFECTMAP_VALIDATION=1 $<TARGET_FILE:defectmap> -q demo --out ${DEMO_DIR})
+set_tests_properties(demo_run PROPERTIES FIXTURES_SETUP demo TIMEOUT 900)
+add_test(NAME demo_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${DEMO_DIR})
+set_tests_properties(demo_clean PROPERTIES FIXTURES_SETUP demo_clean)
+set_tests_properties(demo_run PROPERTIES FIXTURES_REQUIRED demo_clean)
+add_test(NAME demo_defects_schema COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/validate_defects.py
+  ${CMAKE_SOURCE_DIR}/host/report/defects.schema.json ${DEMO_DIR}/run/defects.json)
+add_test(NAME demo_ifc_parses COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/support/ifc_check/check.mjs
+  ${DEMO_DIR}/run/defects.ifc ${DEMO_DIR}/run/defects.json)
+add_test(NAME demo_eval COMMAND $<TARGET_FILE:defectmap> eval --gt ${DEMO_DIR}/scene/gt.json --pred ${DEMO_DIR}/run/defects.json)
+set_tests_properties(demo_defects_schema demo_ifc_parses demo_eval PROPERTIES FIXTURES_REQUIRED demo)
+set_tests_properties(demo_eval PROPERTIES PASS_REGULAR_EXPRESSION "detection: 13 ground truth")
