@@ -57,7 +57,8 @@ add_executable(defectmap
   cli/selftest.cpp
   cli/synth_cmd.cpp
   cli/run_cmd.cpp
-  cli/eval_cmd.cpp)
+  cli/eval_cmd.cpp
+  cli/tiles_cmd.cpp)
 target_link_libraries(defectmap PRIVATE defectmap_host defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(defectmap PRIVATE DEFECTMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

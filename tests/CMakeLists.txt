@@ -28,6 +28,7 @@ add_executable(defectmap_tests
   host/detect/annotations_test.cpp
   host/detect/tiles_test.cpp
   host/detect/classical_test.cpp
+  host/detect/tiles_cli_test.cpp
   host/io/colmap_model_test.cpp
   host/io/dataset_test.cpp
   host/quantify/crack_test.cpp

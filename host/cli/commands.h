@@ -14,5 +14,6 @@ Handler addSynth(CLI::App& app);
 Handler addRun(CLI::App& app);
 Handler addDemo(CLI::App& app);
 Handler addEval(CLI::App& app);
+Handler addTiles(CLI::App& app);
 
 }  // namespace dm::cli

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   reg(dm::cli::addRun(app));
   reg(dm::cli::addDemo(app));
   reg(dm::cli::addEval(app));
+  reg(dm::cli::addTiles(app));
 
   try {
     app.parse(argc, argv);

@@ -3,6 +3,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "synth/classes.h"
 
 namespace dm::detect {
 
@@ -254,6 +257,47 @@ LabelmeMasks readLabelme(std::istream& in, const std::string& source, const Clas
     }
     return out;
   });
+}
+
+std::string base64Encode(const std::vector<std::uint8_t>& b) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  o.reserve((b.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < b.size(); i += 3) {
+    const unsigned v = (b[i] << 16) | ((i + 1 < b.size() ? b[i + 1] : 0) << 8) | (i + 2 < b.size() ? b[i + 2] : 0);
+    o += t[(v >> 18) & 63];
+    o += t[(v >> 12) & 63];
+    o += i + 1 < b.size() ? t[(v >> 6) & 63] : '=';
+    o += i + 2 < b.size() ? t[v & 63] : '=';
+  }
+  return o;
+}
+
+std::string labelmeJson(const std::vector<MaskInstance>& instances, int width, int height, const std::string& imagePath) {
+  json j;
+  j["version"] = "5.2.1";
+  j["flags"] = json::object();
+  j["imagePath"] = imagePath;
+  j["imageData"] = nullptr;
+  j["imageWidth"] = width;
+  j["imageHeight"] = height;
+  j["shapes"] = json::array();
+  for (const auto& inst : instances) {
+    const cv::Mat bits = rasterize({inst}, width, height);
+    const cv::Mat inside = bits > 0;
+    if (cv::countNonZero(inside) == 0) continue;
+    const cv::Rect box = cv::boundingRect(inside);
+    std::vector<std::uint8_t> png;
+    cv::imencode(".png", inside(box), png);
+    j["shapes"].push_back({{"label", std::string(kClassNames[inst.cls])},
+                           {"shape_type", "mask"},
+                           {"points", {{box.x, box.y}, {box.x + box.width - 1, box.y + box.height - 1}}},
+                           {"mask", base64Encode(png)},
+                           {"group_id", nullptr},
+                           {"description", inst.confidence < 1 ? "confidence " + std::to_string(inst.confidence) : ""},
+                           {"flags", json::object()}});
+  }
+  return j.dump(1);
 }
 
 }  // namespace dm::detect

@@ -34,5 +34,10 @@ struct LabelmeMasks {
 LabelmeMasks readLabelme(std::istream& in, const std::string& source, const ClassMap& classes);
 
 std::vector<std::uint8_t> base64Decode(const std::string& text, const std::string& where);
+std::string base64Encode(const std::vector<std::uint8_t>& bytes);
+
+// labelme JSON for instances of a width x height image: one "mask" shape (its bounding box and a base64 PNG
+// of the crop) per instance, labelled with its class name, so overlaps survive and readLabelme reads it back.
+std::string labelmeJson(const std::vector<MaskInstance>& instances, int width, int height, const std::string& imagePath);
 
 }  // namespace dm::detect

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "detect/annotations.h"
 #include "synth/classes.h"
 
 namespace dm::report {
@@ -37,19 +38,7 @@ std::string measured(const quantify::DefectRecord& d, const std::string& key, in
 
 }  // namespace
 
-std::string base64(const std::vector<unsigned char>& b) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string o;
-  o.reserve((b.size() + 2) / 3 * 4);
-  for (std::size_t i = 0; i < b.size(); i += 3) {
-    const unsigned v = (b[i] << 16) | ((i + 1 < b.size() ? b[i + 1] : 0) << 8) | (i + 2 < b.size() ? b[i + 2] : 0);
-    o += t[(v >> 18) & 63];
-    o += t[(v >> 12) & 63];
-    o += i + 1 < b.size() ? t[(v >> 6) & 63] : '=';
-    o += i + 2 < b.size() ? t[v & 63] : '=';
-  }
-  return o;
-}
+std::string base64(const std::vector<unsigned char>& bytes) { return detect::base64Encode(bytes); }
 
 std::string htmlReport(const HtmlInput& in) {
   const auto& defects = *in.defects;
