@@ -50,12 +50,12 @@ void writeGtMasks(const fs::path& root) {
 
 }  // namespace
 
-CiDataset ciDataset(int width, int height, int depthSize, bool gtMasks, std::uint64_t seed) {
+CiDataset ciDataset(int width, int height, int depthSize, bool gtMasks, std::uint64_t seed, const std::string& trajectory) {
   static std::mutex mu;
   std::lock_guard lock(mu);
   const fs::path base = fs::path(DEFECTMAP_TEST_CACHE_DIR) / "datasets";
   const fs::path root = base / ("ci-" + std::to_string(width) + "x" + std::to_string(height) + "-" + std::to_string(depthSize) +
-                                "-s" + std::to_string(seed) + (gtMasks ? "-gt" : ""));
+                                "-s" + std::to_string(seed) + (gtMasks ? "-gt" : "") + "-" + trajectory);
   if (!fs::exists(root / "dataset.json")) {
     // Tests run in parallel processes: build in a private folder, then rename it into place (the first wins).
     const fs::path tmp = base / (root.filename().string() + ".tmp" + std::to_string(::getpid()));
@@ -69,6 +69,7 @@ CiDataset ciDataset(int width, int height, int depthSize, bool gtMasks, std::uin
     o.depthWidth = depthSize;
     o.depthHeight = depthSize;
     o.rgbSamples = 4;
+    o.trajectory.kind = trajectory;
     synth::generateDataset(synth::withPresetDefaults(o), tmp, {});
     if (gtMasks) writeGtMasks(tmp);
     std::error_code ec;

@@ -12,7 +12,8 @@ struct CiDataset {
 };
 
 // `gtMasks`: the frames' masks are class label maps of the exact defects (value class + 1), in gt_labels/.
-CiDataset ciDataset(int width, int height, int depthSize, bool gtMasks, std::uint64_t seed = 0);
+CiDataset ciDataset(int width, int height, int depthSize, bool gtMasks, std::uint64_t seed = 0,
+                    const std::string& trajectory = "robot");
 
 // Runs the defectmap program with `args`; returns its exit code, stderr in `err`.
 int runDefectmap(const std::string& args, std::string& err, const std::string& stdoutFile = "/dev/null");
