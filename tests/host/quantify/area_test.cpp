@@ -7,6 +7,7 @@
 #include "scale/align.h"
 #include "support/ci_world.h"
 #include "support/gpu.h"
+#include "support/view_rig.h"
 #include "synth/render.h"
 
 using namespace dm;
@@ -15,16 +16,10 @@ using Eigen::Vector3d;
 TEST_CASE("defect areas against ground truth up to 70 degrees, GPU and reference alike", "[quantify][area][synth]") {
   engine::Context& ctx = test::gpu();
   auto ci = test::ciWorld(5);
-  synth::SynthOptions so;
-  so.preset = "ci";
-  so.rgbWidth = 1280;
-  so.rgbHeight = 720;
-  so.depthWidth = 512;
-  so.depthHeight = 512;
-  so.rgbSamples = 4;
-  const synth::Sensor sensor = synth::makeSensor(synth::withPresetDefaults(so));
-  const auto rgbRays = synth::makeRayTable(sensor.rgb, 1);
-  const auto depthRays = synth::makeRayTable(sensor.depth, 2);
+  const auto rig = test::viewRig(1280, 720);
+  const auto& sensor = rig.sensor;
+  const auto& rgbRays = rig.rgbRays;
+  const auto& depthRays = rig.depthRays;
   scale::Aligner aligner(&ctx, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
   int k = 0, checked = 0, within = 0, checks = 0;
   double worst45 = 0, worst70 = 0, worstFlat0 = 0, flat45 = 0;
@@ -33,11 +28,9 @@ TEST_CASE("defect areas against ground truth up to 70 degrees, GPU and reference
     const auto& s = ci.world.scene.surfaces[d.surface];
     const Eigen::Vector2d mid = 0.5 * (d.lo + d.hi);
     const Vector3d c = s.point(mid.x(), mid.y());
-    const Vector3d up = std::abs(s.normal().y()) > 0.9 ? Vector3d(s.v) : Vector3d(0, 1, 0);
     for (double tilt : {0.0, 30.0, 45.0, 60.0, 70.0}) {
       const double dist = 500 + 200 * ((k++ * 37) % 100) / 100.0;
-      const Vector3d dir = Eigen::AngleAxisd(tilt * M_PI / 180, up) * s.normal();
-      const geom::Pose pose = geom::lookAt(c + dir * dist, -dir, up);
+      const geom::Pose pose = test::facing(s, c, tilt, dist);
       const auto frame = synth::renderRgb(ci.world, sensor, rgbRays, pose, 1.0, 7 + k);
       // Whole in view and unoccluded: every outline vertex inside the image and on the visible surface.
       bool whole = true;

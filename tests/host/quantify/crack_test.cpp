@@ -8,6 +8,7 @@
 #include "quantify/crack.h"
 #include "scale/align.h"
 #include "support/ci_world.h"
+#include "support/view_rig.h"
 #include "synth/render.h"
 
 using namespace dm;
@@ -24,16 +25,10 @@ struct Seen {
 
 std::vector<Seen> measureAll(int width, int height, const std::vector<double>& tilts) {
   auto ci = test::ciWorld(5);
-  synth::SynthOptions so;
-  so.preset = "ci";
-  so.rgbWidth = width;
-  so.rgbHeight = height;
-  so.depthWidth = 512;
-  so.depthHeight = 512;
-  so.rgbSamples = 4;
-  const synth::Sensor sensor = synth::makeSensor(synth::withPresetDefaults(so));
-  const auto rgbRays = synth::makeRayTable(sensor.rgb, 1);
-  const auto depthRays = synth::makeRayTable(sensor.depth, 2);
+  const auto rig = test::viewRig(width, height);
+  const auto& sensor = rig.sensor;
+  const auto& rgbRays = rig.rgbRays;
+  const auto& depthRays = rig.depthRays;
   scale::Aligner aligner(nullptr, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
   std::vector<Seen> out;
   int k = 0;
@@ -44,12 +39,9 @@ std::vector<Seen> measureAll(int width, int height, const std::vector<double>& t
     for (const auto& p : d.points) mid += p;
     mid /= d.points.size();
     const Vector3d c = s.point(mid.x(), mid.y());
-    const Vector3d up = std::abs(s.normal().y()) > 0.9 ? Vector3d(s.v) : Vector3d(0, 1, 0);
     for (double tilt : tilts) {
       const double dist = 500 + 200 * ((k++ * 37) % 100) / 100.0;  // 50-70 cm
-      const Vector3d axis = up;                                      // tilt about the image's vertical
-      const Vector3d dir = Eigen::AngleAxisd(tilt * M_PI / 180, axis) * s.normal();
-      const geom::Pose pose = geom::lookAt(c + dir * dist, -dir, up);
+      const geom::Pose pose = test::facing(s, c, tilt, dist);
       // Whole crack in view, with margin.
       bool whole = true;
       std::vector<cv::Point2d> px;
