@@ -34,6 +34,7 @@
 #include "report/inspection_map.h"
 #include "report/ply.h"
 #include "scale/align.h"
+#include "sfm/colmap_runner.h"
 #include "sfm/densify.h"
 #include "stage_cache.h"
 #include "synth/classes.h"
@@ -498,6 +499,8 @@ RunSummary runPipeline(const RunConfig& cfg) {
   run["device"] = summary.device;
   run["versions"] = {{"defectmap", DEFECTMAP_VERSION}, {"opencv", CV_VERSION}};
   if (ctx) run["versions"]["vulkan_driver"] = ctx->info().driverName + " " + ctx->info().driverInfo;
+  if (recon.source.find("COLMAP") != std::string::npos || fs::exists(cfg.out / "colmap"))
+    run["versions"]["colmap"] = sfm::colmapVersion(cfg.colmap);
   run["frames"] = {{"total", ds.frames.size()}, {"used", summary.framesUsed}, {"skipped", skipped}};
   run["reconstruction"] = recon.report;
   run["points"] = cloud.points.size();
