@@ -70,7 +70,7 @@ struct Profile {
 
 CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const geom::Camera& camera,
                               std::span<const float> depth, std::span<const float> sx, std::span<const float> sy,
-                              const CrackOptions& o) {
+                              const CrackOptions& o, std::span<const iface::vec2> rays) {
   const std::size_t n = std::size_t(camera.width) * camera.height;
   if (region.cols != camera.width || region.rows != camera.height || region.type() != CV_8UC1 || bgr.size() != region.size() ||
       bgr.type() != CV_8UC3 || depth.size() != n || sx.size() != n || sy.size() != n)
@@ -99,7 +99,7 @@ CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const g
 
   const Skeleton sk = skeletonize(region, o.spurFactor);
   m.prunedSpurs = sk.prunedSpurs;
-  const SurfaceSampler sampler(camera, depth, o.planeRadiusPx);
+  const SurfaceSampler sampler(camera, depth, o.planeRadiusPx, rays);
   std::vector<Profile> profiles;
   std::vector<double> pixelSizes, depths;
   std::vector<std::pair<int, Vector3d>> nodePoints;  // node -> surface point

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "geom/camera.h"
+#include "iface/common.h"
 
 namespace dm::quantify {
 
@@ -49,8 +50,9 @@ struct CrackMeasurement {
 
 // `region`: CV_8U mask (non-zero inside) at the camera's size; `bgr`: the view's image; `depth`: aligned
 // depth (mm, 0 none); `sx`, `sy`: the scale maps (mm/px). Throws std::invalid_argument on size mismatches.
+// `rays`: the camera's per-pixel rays (scale::rayMap) when the caller has them; computed otherwise.
 CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const geom::Camera& camera,
                               std::span<const float> depth, std::span<const float> sx, std::span<const float> sy,
-                              const CrackOptions& options = {});
+                              const CrackOptions& options = {}, std::span<const iface::vec2> rays = {});
 
 }  // namespace dm::quantify

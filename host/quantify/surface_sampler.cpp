@@ -5,14 +5,21 @@
 
 namespace dm::quantify {
 
-SurfaceSampler::SurfaceSampler(const geom::Camera& camera, std::span<const float> depth, int radiusPx)
-    : camera_(camera), depth_(depth), radius_(radiusPx), rays_(std::size_t(camera.width) * camera.height) {
+SurfaceSampler::SurfaceSampler(const geom::Camera& camera, std::span<const float> depth, int radiusPx,
+                               std::span<const iface::vec2> rays)
+    : camera_(camera), depth_(depth), radius_(radiusPx) {
+  const std::size_t n = std::size_t(camera.width) * camera.height;
+  if (rays.size() == n) {
+    rays_ = rays;
+    return;
+  }
+  ownRays_.resize(n);
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x) {
       const auto r = camera.unproject({double(x), double(y)});
-      rays_[std::size_t(y) * camera.width + x] =
-          r ? Eigen::Vector2f(float(r->x()), float(r->y())) : Eigen::Vector2f(NAN, NAN);
+      ownRays_[std::size_t(y) * camera.width + x] = r ? iface::vec2{float(r->x()), float(r->y())} : iface::vec2{NAN, NAN};
     }
+  rays_ = ownRays_;
 }
 
 std::optional<LocalPlane> SurfaceSampler::planeAt(const Eigen::Vector2d& px) const {
@@ -29,8 +36,8 @@ std::optional<LocalPlane> SurfaceSampler::planeAt(const Eigen::Vector2d& px) con
       const std::size_t i = std::size_t(y) * camera_.width + x;
       const float d = depth_[i];
       const auto& r = rays_[i];
-      if (!(d > 0) || !std::isfinite(r.x())) continue;
-      const Eigen::Vector3d p(r.x() * d, r.y() * d, d);
+      if (!(d > 0) || !std::isfinite(r.x)) continue;
+      const Eigen::Vector3d p(r.x * d, r.y * d, d);
       pts.push_back(p);
       sum += p;
       ++n;

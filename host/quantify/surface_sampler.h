@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "geom/camera.h"
+#include "iface/common.h"
 
 namespace dm::quantify {
 
@@ -19,8 +20,10 @@ struct LocalPlane {
 
 class SurfaceSampler {
  public:
-  // `depth`: aligned depth (mm, 0 = none) of `camera`'s image size; `radiusPx`: half-width of the fit window.
-  SurfaceSampler(const geom::Camera& camera, std::span<const float> depth, int radiusPx = 12);
+  // `depth`: aligned depth (mm, 0 = none) of `camera`'s image size; `radiusPx`: half-width of the fit window;
+  // `rays`: the camera's undistorted ray per pixel (scale::rayMap), computed here when empty.
+  SurfaceSampler(const geom::Camera& camera, std::span<const float> depth, int radiusPx = 12,
+                 std::span<const iface::vec2> rays = {});
 
   std::optional<LocalPlane> planeAt(const Eigen::Vector2d& px) const;
   // The surface point (camera frame) seen at pixel `px`, on the plane fitted around `around` (default: px).
@@ -33,7 +36,8 @@ class SurfaceSampler {
   geom::Camera camera_;
   std::span<const float> depth_;
   int radius_;
-  std::vector<Eigen::Vector2f> rays_;  // undistorted normalized ray per pixel (NaN: none)
+  std::vector<iface::vec2> ownRays_;
+  std::span<const iface::vec2> rays_;  // undistorted normalized ray per pixel (NaN: none)
 };
 
 }  // namespace dm::quantify

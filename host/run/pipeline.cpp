@@ -27,6 +27,7 @@
 #include "quantify/crack_points.h"
 #include "quantify/grades.h"
 #include "quantify/views.h"
+#include "measure_view.h"
 #include "reconstruct.h"
 #include "report/defects_json.h"
 #include "report/html_report.h"
@@ -330,6 +331,8 @@ RunSummary runPipeline(const RunConfig& cfg) {
   std::vector<std::map<int, quantify::MeasuredView>> measured(inst.size());
   std::map<int, std::vector<unsigned char>> crops;
   quantify::CrackOptions crackOptions = cfg.crack;
+  std::mutex gpuLock;
+  const std::vector<iface::vec2> rays = scale::rayMap(aligner.outputCamera());
   {
     Progress bar("measure", byFrame.size());
     for (const auto& [frame, list] : byFrame) {
@@ -337,55 +340,27 @@ RunSummary runPipeline(const RunConfig& cfg) {
       const cv::Mat bgr = readRgb(f, ds.rgb);
       const cv::Mat mask = masks.raster(f, 1.0, &bgr);
       const auto al = aligner.align(io::readDepth(ds, f));
-      const geom::Camera& cam = aligner.outputCamera();
-      for (const auto& [i, h] : list) {
-        // Within three voxel spacings of the instance's points, in pixels at its distance.
-        const int nearPx = std::max(4, static_cast<int>(std::ceil(3 * cfg.densifyOptions.voxelMm * cam.fx / std::max(1.0, h.distanceMm))));
-        const auto region = quantify::regionOf(inst[i], cam, *recon.poses[frame], mask, 0.05, nearPx);
-        if (region.pixels == 0) continue;
-        quantify::MeasuredView mv;
-        mv.frame = frame;
-        mv.image = f.rgb.filename().string();
-        mv.hits = h.hits;
-        mv.distanceMm = h.distanceMm;
-        mv.box = region.box;
-        mv.regionPixels = region.pixels;
-        mv.regionComponents = region.components;
-        mv.truncated = region.box.x <= 1 || region.box.y <= 1 || region.box.x + region.box.width >= cam.width - 1 ||
-                       region.box.y + region.box.height >= cam.height - 1;
-        std::string label;
-        if (inst[i].cls == 0) {
-          const auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions);
-          mv.values = quantify::crackValues(m);
-          mv.belowResolution = m.belowResolution;
-          mv.resolutionLimitMm = m.resolutionLimitMm;
-          char b[96];
-          std::snprintf(b, sizeof b, "L %.0f mm, w %.2f mm", m.length.value, m.meanWidth.value);
-          label = b;
-        } else {
-          const auto m = quantify::measureArea(ctx, region.mask, cam, al.depth, al.sx, al.sy, al.area);
-          mv.values = quantify::areaValues(m);
-          char b[96];
-          std::snprintf(b, sizeof b, "A %.0f mm2", m.area.value);
-          label = b;
+      const ViewImage vi{frame, f.rgb.filename().string(), &bgr, &mask, &al, aligner.outputCamera(), *recon.poses[frame], rays};
+      std::vector<ViewResult> results(list.size());
+      std::exception_ptr failure;
+      std::mutex failureLock;
+#pragma omp parallel for schedule(dynamic, 1)
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        try {
+          const auto& [i, h] = list[k];
+          results[k] = measureInView(ctx, gpuLock, inst[i], h, vi, cfg.densifyOptions.voxelMm, crackOptions,
+                                     !chosen[i].empty() && chosen[i].front().frame == frame);
+        } catch (...) {
+          std::lock_guard lock(failureLock);
+          if (!failure) failure = std::current_exception();
         }
-        if (!chosen[i].empty() && chosen[i].front().frame == frame) {  // the representative image: a crop
-          const int pad = 40;
-          cv::Rect box = region.box;
-          box.x -= pad, box.y -= pad, box.width += 2 * pad, box.height += 2 * pad;
-          box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
-          cv::Mat crop = bgr(box).clone();
-          std::vector<std::vector<cv::Point>> contours;
-          cv::findContours(region.mask(box).clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-          const auto col = report::classColour(inst[i].cls);
-          cv::drawContours(crop, contours, -1, cv::Scalar(col[2], col[1], col[0]), 1, cv::LINE_AA);
-          const double s = std::min(1.0, 320.0 / std::max(crop.cols, crop.rows));
-          if (s < 1) cv::resize(crop, crop, cv::Size(), s, s, cv::INTER_AREA);
-          cv::putText(crop, label, {4, crop.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-          cv::putText(crop, label, {4, crop.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-          cv::imencode(".jpg", crop, crops[clusters.instances[i].id], {cv::IMWRITE_JPEG_QUALITY, 85});
-        }
-        measured[i][frame] = std::move(mv);
+      }
+      if (failure) std::rethrow_exception(failure);
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        const int i = list[k].first;
+        if (!results[k].view) continue;
+        if (!results[k].crop.empty()) crops[clusters.instances[i].id] = std::move(results[k].crop);
+        measured[i][frame] = std::move(*results[k].view);
       }
       bar.tick();
     }

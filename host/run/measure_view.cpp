@@ -1,0 +1,71 @@
+#include "measure_view.h"
+
+#include <cmath>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "quantify/area.h"
+#include "report/inspection_map.h"
+
+namespace dm::run {
+
+ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quantify::InstancePoints& instance,
+                         const quantify::ViewHits& h, const ViewImage& v, double voxelMm,
+                         const quantify::CrackOptions& crackOptions, bool makeCrop) {
+  ViewResult out;
+  const geom::Camera& cam = v.camera;
+  const cv::Mat& bgr = *v.bgr;
+  const auto& al = *v.aligned;
+  // Within three voxel spacings of the instance's points, in pixels at its distance.
+  const int nearPx = std::max(4, static_cast<int>(std::ceil(3 * voxelMm * cam.fx / std::max(1.0, h.distanceMm))));
+  const auto region = quantify::regionOf(instance, cam, v.pose, *v.mask, 0.05, nearPx);
+  if (region.pixels == 0) return out;
+  quantify::MeasuredView mv;
+  mv.frame = v.frame;
+  mv.image = v.image;
+  mv.hits = h.hits;
+  mv.distanceMm = h.distanceMm;
+  mv.box = region.box;
+  mv.regionPixels = region.pixels;
+  mv.regionComponents = region.components;
+  mv.truncated = region.box.x <= 1 || region.box.y <= 1 || region.box.x + region.box.width >= cam.width - 1 ||
+                 region.box.y + region.box.height >= cam.height - 1;
+  std::string label;
+  char b[96];
+  if (instance.cls == 0) {
+    const auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions, v.rays);
+    mv.values = quantify::crackValues(m);
+    mv.belowResolution = m.belowResolution;
+    mv.resolutionLimitMm = m.resolutionLimitMm;
+    std::snprintf(b, sizeof b, "L %.0f mm, w %.2f mm", m.length.value, m.meanWidth.value);
+  } else {
+    std::unique_lock lock(gpuLock, std::defer_lock);
+    if (ctx) lock.lock();
+    const auto m = quantify::measureArea(ctx, region.mask, cam, al.depth, al.sx, al.sy, al.area);
+    if (ctx) lock.unlock();
+    mv.values = quantify::areaValues(m);
+    std::snprintf(b, sizeof b, "A %.0f mm2", m.area.value);
+  }
+  label = b;
+  if (makeCrop) {  // the representative image: a crop with the outline and the figure
+    const int pad = 40;
+    cv::Rect box = region.box;
+    box.x -= pad, box.y -= pad, box.width += 2 * pad, box.height += 2 * pad;
+    box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
+    cv::Mat crop = bgr(box).clone();
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(region.mask(box).clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    const auto col = report::classColour(instance.cls);
+    cv::drawContours(crop, contours, -1, cv::Scalar(col[2], col[1], col[0]), 1, cv::LINE_AA);
+    const double s = std::min(1.0, 320.0 / std::max(crop.cols, crop.rows));
+    if (s < 1) cv::resize(crop, crop, cv::Size(), s, s, cv::INTER_AREA);
+    cv::putText(crop, label, {4, crop.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(crop, label, {4, crop.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    cv::imencode(".jpg", crop, out.crop, {cv::IMWRITE_JPEG_QUALITY, 85});
+  }
+  out.view = std::move(mv);
+  return out;
+}
+
+}  // namespace dm::run
