@@ -1,15 +1,17 @@
 // `defectmap eval`: predicted defects (defects.json and the points.ply beside it) against the synthetic
 // ground truth (gt.json): paper 000's detection protocol (a prediction matches a GT defect of its class when
 // at least 30 % of its points lie on it, each GT defect matched once) and the measurement errors of the
-// matched defects by class.
+// matched defects by class. A run on COLMAP poses is first aligned to the ground truth by its camera centres.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "eval/detection_eval.h"
 #include "eval/ground_truth.h"
+#include "io/colmap_model.h"
 #include "io/format_error.h"
 #include "report/ply.h"
 #include "synth/classes.h"
@@ -39,8 +41,37 @@ Handler addEval(CLI::App& app) {
       throw io::FormatError(*predPath + ": not valid JSON (" + e.what() + ")");
     }
     if (pred.value("format", "") != "defectmap-defects") throw io::FormatError(*predPath + ": not a defectmap defects.json");
-    const fs::path plyPath = fs::path(*predPath).parent_path() / "points.ply";
-    const auto cloud = report::readPly(plyPath);
+    const fs::path runDir = fs::path(*predPath).parent_path();
+    auto cloud = report::readPly(runDir / "points.ply");
+    // A run on COLMAP poses lives in COLMAP's frame: bring it into the ground truth's by the similarity that
+    // maps the run's camera centres (sparse/) onto the true ones (gt_sparse/ beside gt.json).
+    json alignment = {{"applied", false}};
+    const fs::path gtSparse = fs::path(*gtPath).parent_path() / "gt_sparse";
+    if (fs::exists(runDir / "sparse" / "images.txt") && fs::exists(gtSparse / "images.txt")) {
+      const auto run = io::readColmapModel(runDir / "sparse"), truth = io::readColmapModel(gtSparse);
+      std::map<std::string, Eigen::Vector3d> gtCentre;
+      for (const auto& [id, im] : truth.images) gtCentre[im.name] = im.pose.center();
+      std::vector<Eigen::Vector3d> a, b;
+      for (const auto& [id, im] : run.images)
+        if (gtCentre.count(im.name)) a.push_back(im.pose.center()), b.push_back(gtCentre[im.name]);
+      if (a.size() >= 3) {
+        Eigen::Matrix3Xd A(3, a.size()), B(3, b.size());
+        for (std::size_t i = 0; i < a.size(); ++i) A.col(i) = a[i], B.col(i) = b[i];
+        const Eigen::Matrix4d T = Eigen::umeyama(A, B, true);
+        double before = 0, after = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+          before += (A.col(i) - B.col(i)).squaredNorm();
+          after += ((T * A.col(i).homogeneous()).head<3>() - B.col(i)).squaredNorm();
+        }
+        before = std::sqrt(before / a.size());
+        after = std::sqrt(after / a.size());
+        if (before > 1.0) {  // not already the ground truth's frame (known poses)
+          for (auto& p : cloud.points) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
+          alignment = {{"applied", true}, {"cameras", a.size()}, {"scale", std::cbrt(T.topLeftCorner<3, 3>().determinant())},
+                       {"rms_mm", after}};
+        }
+      }
+    }
     std::map<int, std::size_t> indexOfId;
     std::vector<eval::PredictedInstance> instances;
     for (const auto& d : pred.at("defects")) {
@@ -100,6 +131,7 @@ Handler addEval(CLI::App& app) {
                 {"crack_length_mean_abs_rel_error", mean(lengthErr, true)},
                 {"crack_length_mean_rel_error", mean(lengthErr, false)},
                 {"matched_cracks", widthErr.size()},
+                {"alignment", alignment},
                 {"matches", matches}};
     for (const auto& [c, v] : areaErr)
       out["area_mean_abs_rel_error"][std::string(kClassNames[c])] = mean(v, true);
@@ -107,6 +139,9 @@ Handler addEval(CLI::App& app) {
       std::printf("%s\n", out.dump(1).c_str());
       return 0;
     }
+    if (alignment["applied"].get<bool>())
+      std::printf("aligned to the ground truth by %zu camera centres: scale %.5f, %.2f mm RMS\n",
+                  alignment["cameras"].get<std::size_t>(), alignment["scale"].get<double>(), alignment["rms_mm"].get<double>());
     std::printf("detection: %d ground truth, %d predicted, %d matched: precision %.3f recall %.3f F1 %.3f\n",
                 score.groundTruth, score.predicted, score.truePositives, score.precision(), score.recall(), score.f1());
     std::printf("cracks (%zu matched): mean width MAE %.3f mm, length error %.1f %% (mean |relative|)\n", widthErr.size(),

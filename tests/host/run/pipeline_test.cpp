@@ -7,6 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
+#include "io/colmap_model.h"
+#include "report/ply.h"
 #include "run/pipeline.h"
 #include "support/ci_dataset.h"
 
@@ -96,4 +100,38 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
                                    << ", areas " << e["area_mean_abs_rel_error"].dump());
   CHECK(e["recall"].get<double>() >= 0.8);
   CHECK(e["crack_width_mae_mm"].get<double>() <= 0.15);
+}
+
+TEST_CASE("eval aligns a run in another frame (as COLMAP's) to the ground truth by its cameras", "[run][eval][slow]") {
+  const auto ds = test::ciDataset(512, 288, 128, false);
+  const auto out = freshOut("eval-frame"), moved = freshOut("eval-frame-moved");
+  run::runPipeline(config(ds.datasetJson, out, "ref"));
+  // The same run in a frame rotated, shifted and scaled by 1.0004 (a metric scale's typical error).
+  fs::create_directories(moved);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, 1, -0.2).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(1234, -567, 89);
+  const double s = 1.0004;
+  auto model = io::readColmapModel(out / "sparse");
+  for (auto& [id, im] : model.images) {
+    const Eigen::Vector3d c = s * (R * im.pose.center()) + t;
+    im.pose.R = im.pose.R * R.transpose();
+    im.pose.t = -im.pose.R * c;
+  }
+  io::writeColmapModel(model, moved / "sparse", io::ColmapFormat::Text);
+  auto cloud = report::readPly(out / "points.ply");
+  for (auto& p : cloud.points) p = (s * (R * p.cast<double>()) + t).cast<float>();
+  report::writePly(moved / "points.ply", cloud);
+  fs::copy_file(out / "defects.json", moved / "defects.json");
+  std::string err;
+  REQUIRE(test::runDefectmap("eval --json --gt " + ds.gtJson.string() + " --pred " + (out / "defects.json").string(), err,
+                             (out / "eval.json").string()) == 0);
+  REQUIRE(test::runDefectmap("eval --json --gt " + ds.gtJson.string() + " --pred " + (moved / "defects.json").string(), err,
+                             (moved / "eval.json").string()) == 0);
+  const json a = json::parse(slurp(out / "eval.json")), b = json::parse(slurp(moved / "eval.json"));
+  CHECK(!a["alignment"]["applied"].get<bool>());
+  CHECK(b["alignment"]["applied"].get<bool>());
+  CHECK(std::abs(b["alignment"]["scale"].get<double>() - 1 / s) < 1e-6);
+  CHECK(b["alignment"]["rms_mm"].get<double>() < 0.01);
+  CHECK(a["true_positives"] == b["true_positives"]);
+  CHECK(a["predicted"] == b["predicted"]);
 }
