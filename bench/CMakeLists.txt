@@ -6,7 +6,8 @@ add_executable(defectmap-bench
   cases/area_integrate_bench.cpp
   cases/cluster_bench.cpp
   cases/scale_bench.cpp
-  cases/vote_bench.cpp)
+  cases/vote_bench.cpp
+  cases/pipeline_bench.cpp)
 target_include_directories(defectmap-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(defectmap-bench PRIVATE defectmap_host defectmap_engine defectmap_ref defectmap_testdata
   opencv_core opencv_imgproc CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)

@@ -10,6 +10,7 @@
 
 #include "cases/cases.h"
 #include "cases/cluster_bench.h"
+#include "cases/pipeline_bench.h"
 #include "cases/vote_bench.h"
 #include "engine/context.h"
 #include "harness.h"
@@ -33,6 +34,9 @@ int main(int argc, char** argv) {
   app.add_flag("--vote-ref-all", voteRefAll,
                "project_vote: time the reference at every size (slow), not only the first two");
   app.add_option("--cluster-points", clusterSizes, "point counts for the clustering benchmark")->capture_default_str();
+  std::string pipelineScene, pipelineWork = "bench-pipeline";
+  app.add_option("--pipeline", pipelineScene, "also run `defectmap run` on this dataset, device vs reference kernels");
+  app.add_option("--pipeline-work", pipelineWork, "folder for those two runs")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);
 
@@ -175,6 +179,21 @@ int main(int argc, char** argv) {
                         std::log(double(crows.back().points) / crows.front().points),
                     crows.front().points, crows.back().points);
       j["cluster"] = cj;
+    }
+    if (!pipelineScene.empty()) {
+      const auto p = bench::runPipelineBench(pipelineScene, device, pipelineWork);
+      std::printf("\npipeline on %s: %s vs reference kernels\n%-12s %10s %10s %8s\n", pipelineScene.c_str(), p.device.c_str(),
+                  "stage", "device s", "ref s", "ref/dev");
+      nlohmann::json pj = nlohmann::json::array();
+      for (const auto& r : p.stages) {
+        std::printf("%-12s %10.2f %10.2f %8.2f\n", r.stage.c_str(), r.deviceSeconds, r.refSeconds,
+                    r.deviceSeconds > 0 ? r.refSeconds / r.deviceSeconds : 0);
+        pj.push_back({{"stage", r.stage}, {"device_s", r.deviceSeconds}, {"ref_s", r.refSeconds}});
+      }
+      std::printf("defects: %zu on the device, %zu on the reference kernels%s\n", p.deviceDefects, p.refDefects,
+                  p.deviceDefects == p.refDefects ? "" : "  MISMATCH");
+      bad += p.deviceDefects != p.refDefects;
+      j["pipeline"] = {{"scene", pipelineScene}, {"stages", pj}, {"defects_device", p.deviceDefects}, {"defects_ref", p.refDefects}};
     }
     if (!jsonPath.empty()) {
       std::ofstream out(jsonPath);
