@@ -136,6 +136,7 @@ void applyConfigJson(const json& j, const std::string& source, RunConfig& c) {
     Reader r{sectionOf(j, "vote", source), source, "vote", {}};
     r.positive("tau1", c.vote.tau1);
     r.positive("tau2", c.vote.tau2);
+    r.positive("min_views", c.vote.minViews);
     r.get("depth_tol_abs_mm", c.vote.depthTolAbs);
     r.get("depth_tol_rel", c.vote.depthTolRel);
     r.positive("frame_batch", c.frameBatch);
@@ -206,6 +207,7 @@ json RunConfig::toJson() const {
           {"vote",
            {{"tau1", vote.tau1},
             {"tau2", vote.tau2},
+            {"min_views", vote.minViews},
             {"depth_tol_abs_mm", vote.depthTolAbs},
             {"depth_tol_rel", vote.depthTolRel},
             {"frame_batch", frameBatch}}},

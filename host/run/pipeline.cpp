@@ -289,7 +289,7 @@ RunSummary runPipeline(const RunConfig& cfg) {
     w.write(cfg.out / "stages" / "votes.bin", voteKey);
   }
   timer->resumed = resumed;
-  const auto labels = vote::twoStage(votes, cfg.vote.tau1, cfg.vote.tau2);
+  const auto labels = vote::twoStage(votes, cfg.vote.tau1, cfg.vote.tau2, cfg.vote.minViews);
   for (int c : labels.cls) summary.defectPoints += c >= 0;
   spdlog::info("vote: {} of {} points are defect points", summary.defectPoints, votes.size());
   timer.reset();

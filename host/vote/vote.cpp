@@ -111,7 +111,7 @@ std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::
   return out;
 }
 
-Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2) {
+Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2, std::uint32_t minObservations) {
   Labels l;
   l.cls.assign(votes.size(), -1);
   l.vd.assign(votes.size(), 0);
@@ -121,7 +121,8 @@ Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2) {
     if (v.observations == 0) continue;
     const double J = v.observations;
     l.vd[i] = static_cast<float>(v.anyDefect / J);
-    if (v.anyDefect / J < tau1) continue;  // stage 1: not a defect point
+    if (v.observations < minObservations) continue;  // too few views for a ratio to mean anything
+    if (v.anyDefect / J < tau1) continue;           // stage 1: not a defect point
     int best = -1;
     for (int c = 0; c < static_cast<int>(iface::PV_CLASSES); ++c)
       if (v.perClass[c] / J >= tau2 && (best < 0 || v.perClass[c] > v.perClass[best])) best = c;

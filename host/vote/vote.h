@@ -32,6 +32,7 @@ struct VoteOptions {
   float depthTolAbs = 15;  // depth test: |z - d| <= depthTolAbs + depthTolRel * z (mm)
   float depthTolRel = 0.02f;
   double tau1 = 0.5, tau2 = 0.5;
+  std::uint32_t minViews = 3;  // the pipeline's floor on |J| (twoStage's minObservations)
   std::uint64_t batchBytes = 256ull << 20;  // masks (and, separately, depths) per batch at most; also capped by
                                             // the device's storage-buffer range
 };
@@ -60,6 +61,8 @@ struct Labels {
   std::vector<int> cls;       // per point: class 0..8, or -1 (not a defect point, or inconsistently classified)
   std::vector<float> vd, vc;  // the ratios (vc of the chosen class; 0 where not observed)
 };
-Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2);
+// `minObservations`: a point seen in fewer views is not a defect point (paper 000 has no such floor: 1; with
+// two views, one detection already makes v_d = 0.5 = tau1).
+Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2, std::uint32_t minObservations = 1);
 
 }  // namespace dm::vote
