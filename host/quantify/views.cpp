@@ -53,8 +53,39 @@ std::vector<ViewHits> bestViews(std::vector<ViewHits> hits, int k) {
   return hits;
 }
 
+cv::Mat ownership(const std::vector<const InstancePoints*>& instances, const geom::Camera& camera, const geom::Pose& pose) {
+  cv::Mat seeds(camera.height, camera.width, CV_8U, cv::Scalar(255));
+  cv::Mat seedOwner(camera.height, camera.width, CV_32S, cv::Scalar(-1));
+  for (std::size_t i = 0; i < instances.size(); ++i)
+    for (const auto& p : instances[i]->points) {
+      const Eigen::Vector3d pc = pose.apply(p.cast<double>());
+      if (pc.z() <= 0) continue;
+      const auto px = camera.project(pc);
+      if (!px || !camera.inside(*px)) continue;
+      const int u = static_cast<int>(std::lround(px->x())), v = static_cast<int>(std::lround(px->y()));
+      if (u < 0 || v < 0 || u >= camera.width || v >= camera.height) continue;
+      seeds.at<uchar>(v, u) = 0;
+      int& o = seedOwner.at<int>(v, u);
+      if (o < 0 || static_cast<int>(i) < o) o = static_cast<int>(i);  // deterministic on shared pixels
+    }
+  cv::Mat owners(camera.height, camera.width, CV_32S, cv::Scalar(-1));
+  if (cv::countNonZero(seeds == 0) == 0) return owners;
+  cv::Mat dist, labels;
+  cv::distanceTransform(seeds, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  std::map<int, int> ownerOfLabel;
+  for (int y = 0; y < seeds.rows; ++y)
+    for (int x = 0; x < seeds.cols; ++x)
+      if (seeds.at<uchar>(y, x) == 0) ownerOfLabel[labels.at<int>(y, x)] = seedOwner.at<int>(y, x);
+  for (int y = 0; y < seeds.rows; ++y)
+    for (int x = 0; x < seeds.cols; ++x) {
+      const auto it = ownerOfLabel.find(labels.at<int>(y, x));
+      if (it != ownerOfLabel.end()) owners.at<int>(y, x) = it->second;
+    }
+  return owners;
+}
+
 Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
-                double minShare, int nearPx) {
+                double minShare, const cv::Mat* owners, int owner, int nearPx) {
   const std::uint16_t bit = static_cast<std::uint16_t>(1u << inst.cls);
   cv::Mat classMask(mask.size(), CV_8U);
   for (int y = 0; y < mask.rows; ++y)
@@ -63,11 +94,12 @@ Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const ge
   cv::connectedComponents(classMask, labels, 8, CV_32S);
   std::map<int, int> count;
   int total = 0;
-  cv::Mat near = cv::Mat::zeros(mask.size(), CV_8U);
+  cv::Mat near;
+  if (nearPx > 0) near = cv::Mat::zeros(mask.size(), CV_8U);
   forEachHit(inst, camera, pose, mask, [&](int u, int v, double) {
     ++count[labels.at<int>(v, u)];
     ++total;
-    cv::circle(near, {u, v}, nearPx, 255, cv::FILLED);
+    if (nearPx > 0) cv::circle(near, {u, v}, nearPx, 255, cv::FILLED);
   });
   Region r;
   r.mask = cv::Mat::zeros(mask.size(), CV_8U);
@@ -77,9 +109,8 @@ Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const ge
     r.mask.setTo(255, labels == label);
     ++r.components;
   }
-  // Only the part of those components near the instance's points: one mask region can hold two instances
-  // (crossing cracks split by direction, a detection spanning two defects).
-  cv::bitwise_and(r.mask, near, r.mask);
+  if (owners) r.mask.setTo(0, *owners != owner);
+  if (nearPx > 0) cv::bitwise_and(r.mask, near, r.mask);
   r.pixels = cv::countNonZero(r.mask);
   if (r.pixels > 0) r.box = cv::boundingRect(r.mask);
   return r;

@@ -36,9 +36,15 @@ struct Region {
   cv::Rect box;             // bounding box
   int pixels = 0, components = 0, hits = 0;
 };
-// The components of the class's mask that at least `minShare` of the projected points' hits fall in, within
-// `nearPx` of a projected point (a few point spacings, so the instance's own part of a shared region).
+// Which instance each pixel belongs to, for instances sharing a view: the one with the nearest projected point
+// (CV_32S, instance index, -1 where none of them projects). One mask region can hold two instances (crossing
+// cracks split by direction, a detection spanning two defects); each gets the part nearer its own points.
+cv::Mat ownership(const std::vector<const InstancePoints*>& instances, const geom::Camera& camera, const geom::Pose& pose);
+
+// The components of the class's mask that at least `minShare` of the projected points' hits fall in; with an
+// ownership map, only the pixels `owner` owns; with `nearPx` > 0, only those within nearPx of a projected point
+// (for cracks, whose points follow them closely: a crossing partner measured from another view is cut off).
 Region regionOf(const InstancePoints& instance, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
-                double minShare = 0.05, int nearPx = 8);
+                double minShare = 0.05, const cv::Mat* owners = nullptr, int owner = -1, int nearPx = 0);
 
 }  // namespace dm::quantify

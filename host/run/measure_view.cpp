@@ -10,16 +10,17 @@
 
 namespace dm::run {
 
-ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quantify::InstancePoints& instance,
+ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quantify::InstancePoints& instance, int owner,
                          const quantify::ViewHits& h, const ViewImage& v, double voxelMm,
                          const quantify::CrackOptions& crackOptions, bool makeCrop) {
   ViewResult out;
   const geom::Camera& cam = v.camera;
   const cv::Mat& bgr = *v.bgr;
   const auto& al = *v.aligned;
-  // Within three voxel spacings of the instance's points, in pixels at its distance.
-  const int nearPx = std::max(4, static_cast<int>(std::ceil(3 * voxelMm * cam.fx / std::max(1.0, h.distanceMm))));
-  const auto region = quantify::regionOf(instance, cam, v.pose, *v.mask, 0.05, nearPx);
+  // Cracks: also within three point spacings of their points, in pixels at their distance.
+  const int nearPx = instance.cls != 0 ? 0
+                                       : std::max(4, static_cast<int>(std::ceil(3 * voxelMm * cam.fx / std::max(1.0, h.distanceMm))));
+  const auto region = quantify::regionOf(instance, cam, v.pose, *v.mask, 0.05, v.owners, owner, nearPx);
   if (region.pixels == 0) return out;
   quantify::MeasuredView mv;
   mv.frame = v.frame;

@@ -28,6 +28,7 @@ struct ViewImage {
   geom::Camera camera;
   geom::Pose pose;
   std::span<const iface::vec2> rays;  // the camera's per-pixel rays
+  const cv::Mat* owners = nullptr;    // quantify::ownership of the instances measured in this view
 };
 
 struct ViewResult {
@@ -36,7 +37,8 @@ struct ViewResult {
 };
 
 // `gpuLock` serializes the kernel calls when several threads measure at once (one Vulkan queue).
-ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quantify::InstancePoints& instance,
+// `owner`: the instance's index in the view's ownership map; `voxelMm`: the point spacing.
+ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quantify::InstancePoints& instance, int owner,
                          const quantify::ViewHits& hits, const ViewImage& view, double voxelMm,
                          const quantify::CrackOptions& crackOptions, bool makeCrop);
 

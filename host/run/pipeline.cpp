@@ -340,7 +340,16 @@ RunSummary runPipeline(const RunConfig& cfg) {
       const cv::Mat bgr = readRgb(f, ds.rgb);
       const cv::Mat mask = masks.raster(f, 1.0, &bgr);
       const auto al = aligner.align(io::readDepth(ds, f));
-      const ViewImage vi{frame, f.rgb.filename().string(), &bgr, &mask, &al, aligner.outputCamera(), *recon.poses[frame], rays};
+      // Per class, which of the instances measured here owns each pixel (nearest projected point).
+      std::map<int, cv::Mat> owners;
+      std::map<int, std::vector<const quantify::InstancePoints*>> byClass;
+      std::vector<int> ownerIndex(list.size());
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        auto& v = byClass[inst[list[k].first].cls];
+        ownerIndex[k] = static_cast<int>(v.size());
+        v.push_back(&inst[list[k].first]);
+      }
+      for (const auto& [cls, members] : byClass) owners[cls] = quantify::ownership(members, aligner.outputCamera(), *recon.poses[frame]);
       std::vector<ViewResult> results(list.size());
       std::exception_ptr failure;
       std::mutex failureLock;
@@ -348,7 +357,9 @@ RunSummary runPipeline(const RunConfig& cfg) {
       for (std::size_t k = 0; k < list.size(); ++k) {
         try {
           const auto& [i, h] = list[k];
-          results[k] = measureInView(ctx, gpuLock, inst[i], h, vi, cfg.densifyOptions.voxelMm, crackOptions,
+          ViewImage vi{frame, f.rgb.filename().string(), &bgr, &mask, &al, aligner.outputCamera(), *recon.poses[frame], rays,
+                       &owners.at(inst[i].cls)};
+          results[k] = measureInView(ctx, gpuLock, inst[i], ownerIndex[k], h, vi, cfg.densifyOptions.voxelMm, crackOptions,
                                      !chosen[i].empty() && chosen[i].front().frame == frame);
         } catch (...) {
           std::lock_guard lock(failureLock);
