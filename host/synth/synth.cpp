@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "classes.h"
+#include "io/colmap_model.h"
 #include "render.h"
 
 namespace dm::synth {
@@ -47,40 +48,13 @@ json cameraJson(const geom::Camera& c) {
 
 json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << std::setprecision(17) << v;
-  return s.str();
-}
-
 // COLMAP text model of the ground-truth poses (mm), FULL_OPENCV camera with COLMAP's corner pixel origin.
 void writeColmapText(const fs::path& dir, const geom::Camera& c, const std::vector<geom::Pose>& poses) {
-  fs::create_directories(dir);
-  std::ostringstream cams;
-  cams << "# Camera list with one line of data per camera:\n#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n# Number of "
-          "cameras: 1\n";
-  cams << "1 FULL_OPENCV " << c.width << ' ' << c.height << ' ' << num(c.fx) << ' ' << num(c.fy) << ' '
-       << num(c.cx + 0.5) << ' ' << num(c.cy + 0.5);
-  for (double d : c.dist) cams << ' ' << num(d);
-  cams << '\n';
-  writeText(dir / "cameras.txt", cams.str());
-  std::ostringstream im;
-  im << "# Image list with two lines of data per image:\n#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
-        "#   POINTS2D[] as (X, Y, POINT3D_ID)\n# Number of images: "
-     << poses.size() << ", mean observations per image: 0\n";
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    Eigen::Quaterniond q(poses[i].R);
-    q.normalize();
-    if (q.w() < 0) q.coeffs() *= -1;
-    im << i + 1 << ' ' << num(q.w()) << ' ' << num(q.x()) << ' ' << num(q.y()) << ' ' << num(q.z()) << ' '
-       << num(poses[i].t.x()) << ' ' << num(poses[i].t.y()) << ' ' << num(poses[i].t.z()) << " 1 "
-       << frameName(static_cast<int>(i)) << ".png\n\n";
-  }
-  writeText(dir / "images.txt", im.str());
-  writeText(dir / "points3D.txt",
-            "# 3D point list with one line of data per point:\n"
-            "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
-            "# Number of points: 0, mean track length: 0\n");
+  io::ColmapModel m;
+  m.cameras[1] = io::fromCamera(c);
+  for (std::size_t i = 0; i < poses.size(); ++i)
+    m.images[static_cast<std::uint32_t>(i + 1)] = {poses[i], 1, frameName(static_cast<int>(i)) + ".png", {}};
+  io::writeColmapModel(m, dir, io::ColmapFormat::Text);
 }
 
 // TUM RGB-D trajectory: timestamp tx ty tz qx qy qz qw, camera->world, metres.
