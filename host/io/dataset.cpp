@@ -184,18 +184,9 @@ void loadPoses(const json& j, const Ctx& c, Dataset& d) {
     for (std::size_t i = 0; i < poses.size(); ++i) d.frames[i].pose = poses[i];
   };
   if (format == "colmap" || format == "colmap_text" || format == "colmap_binary") {
-    const ColmapModel m = readColmapModel(p);
-    std::map<std::string, const ColmapImage*> byName;
-    for (const auto& [id, im] : m.images) byName[im.name] = &im;
-    for (auto& f : d.frames) {
-      for (const std::string& key : {f.rgb.filename().string(), f.name, f.name + ".png", f.name + ".jpg"}) {
-        const auto it = byName.find(key);
-        if (it != byName.end()) {
-          f.pose = it->second->pose;
-          break;
-        }
-      }
-    }
+    const auto poses = posesByName(readColmapModel(p), d.frames);
+    for (std::size_t i = 0; i < d.frames.size(); ++i)
+      if (poses[i]) d.frames[i].pose = poses[i];
   } else if (format == "tum") {
     auto in = openFile(p);
     const auto poses = readTumTrajectory(in, p.string());
@@ -226,6 +217,22 @@ void loadPoses(const json& j, const Ctx& c, Dataset& d) {
 }
 
 }  // namespace
+
+std::vector<std::optional<geom::Pose>> posesByName(const ColmapModel& m, const std::vector<Frame>& frames) {
+  std::map<std::string, const ColmapImage*> byName;
+  for (const auto& [id, im] : m.images) byName[im.name] = &im;
+  std::vector<std::optional<geom::Pose>> out(frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto& f = frames[i];
+    for (const std::string& key : {f.rgb.filename().string(), f.name, f.name + f.rgb.extension().string(), f.name + ".png",
+                                   f.name + ".jpg"})
+      if (const auto it = byName.find(key); it != byName.end()) {
+        out[i] = it->second->pose;
+        break;
+      }
+  }
+  return out;
+}
 
 Dataset loadDataset(const fs::path& file) {
   Dataset d;

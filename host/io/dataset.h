@@ -36,6 +36,11 @@ struct Dataset {
   bool hasPoses() const;
 };
 
+struct ColmapModel;
+// Frame poses of a COLMAP model, by image name: the frame's RGB file name, its name, or its name with the RGB
+// file's extension, .png or .jpg. nullopt for frames the model does not hold.
+std::vector<std::optional<geom::Pose>> posesByName(const ColmapModel& model, const std::vector<Frame>& frames);
+
 // Throws FormatError naming dataset.json (or the file it refers to) and the problem.
 Dataset loadDataset(const std::filesystem::path& file);
 

@@ -16,20 +16,6 @@ namespace dm::run {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::vector<std::optional<geom::Pose>> posesByName(const io::ColmapModel& m, const io::Dataset& d) {
-  std::map<std::string, const io::ColmapImage*> byName;
-  for (const auto& [id, im] : m.images) byName[im.name] = &im;
-  std::vector<std::optional<geom::Pose>> out(d.frames.size());
-  for (std::size_t i = 0; i < d.frames.size(); ++i)
-    for (const std::string& k : {d.frames[i].rgb.filename().string(), d.frames[i].name,
-                                 d.frames[i].name + d.frames[i].rgb.extension().string()})
-      if (auto it = byName.find(k); it != byName.end()) {
-        out[i] = it->second->pose;
-        break;
-      }
-  return out;
-}
-
 void scaleToMetric(engine::Context* ctx, const io::Dataset& d, io::ColmapModel& m, json& report) {
   const geom::Camera depthCam = d.depthRegistered ? d.rgb : d.depth;
   scale::Aligner aligner(ctx, depthCam, d.rgb, d.depthRegistered ? geom::Pose{} : d.depthToRgb, d.depthScaleMm);
@@ -95,7 +81,7 @@ Reconstruction reconstruct(engine::Context* ctx, const RunConfig& cfg, const io:
     io::ColmapModel m = io::readColmapModel(cfg.sparse);
     modelReport(m, r.report);
     scaleToMetric(ctx, d, m, r.report);
-    r.poses = posesByName(m, d);
+    r.poses = io::posesByName(m, d.frames);
     takePoints(m, r);
     r.source = "COLMAP model " + cfg.sparse.string() + " (scaled to mm by depth)";
     return r;
@@ -133,7 +119,7 @@ Reconstruction reconstruct(engine::Context* ctx, const RunConfig& cfg, const io:
   modelReport(m, r.report);
   if (m.images.size() < 3) throw std::runtime_error("COLMAP registered only " + std::to_string(m.images.size()) + " images");
   scaleToMetric(ctx, d, m, r.report);
-  r.poses = posesByName(m, d);
+  r.poses = io::posesByName(m, d.frames);
   takePoints(m, r);
   r.source = "COLMAP mapper (" + std::to_string(m.images.size()) + " of " + std::to_string(d.frames.size()) +
              " images registered, scaled to mm by depth)";

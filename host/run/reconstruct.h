@@ -31,8 +31,6 @@ struct Reconstruction {
 
 Reconstruction reconstruct(engine::Context* ctx, const RunConfig& config, const io::Dataset& dataset);
 
-// Frame poses of a COLMAP model by image name (the frame's RGB file name or its name).
-std::vector<std::optional<geom::Pose>> posesByName(const io::ColmapModel& model, const io::Dataset& dataset);
 // Scales a COLMAP model to mm by the robust depth ratio over its tracked observations; fills `report`.
 void scaleToMetric(engine::Context* ctx, const io::Dataset& dataset, io::ColmapModel& model, nlohmann::json& report);
 
