@@ -38,8 +38,6 @@ std::string measured(const quantify::DefectRecord& d, const std::string& key, in
 
 }  // namespace
 
-std::string base64(const std::vector<unsigned char>& bytes) { return detect::base64Encode(bytes); }
-
 std::string htmlReport(const HtmlInput& in) {
   const auto& defects = *in.defects;
   std::ostringstream h;
@@ -70,7 +68,7 @@ std::string htmlReport(const HtmlInput& in) {
     h << "<br><small>" << esc(t.source) << "</small></p>\n";
   }
   if (!in.mapPng.empty())
-    h << "<h2>Inspection map</h2>\n<img class=map alt=\"inspection map\" src=\"data:image/png;base64," << base64(in.mapPng) << "\">\n";
+    h << "<h2>Inspection map</h2>\n<img class=map alt=\"inspection map\" src=\"data:image/png;base64," << detect::base64Encode(in.mapPng) << "\">\n";
   h << "<h2>Defects</h2>\n<table><tr><th>id</th><th class=l>class</th><th>points</th><th>centroid (mm)</th>"
     << "<th>length (mm)</th><th>mean width (mm)</th><th>max width (mm)</th><th>area (mm&sup2;)</th><th class=l>grades</th><th class=l>image</th></tr>\n";
   for (const auto& d : defects) {
@@ -87,7 +85,7 @@ std::string htmlReport(const HtmlInput& in) {
     if (!d.views.empty()) h << " in " << esc(d.views[0].image);
     h << "<br>";
     const auto it = in.crops.find(d.id);
-    if (it != in.crops.end()) h << "<img alt=\"defect " << d.id << "\" src=\"data:image/jpeg;base64," << base64(it->second) << "\"><br>";
+    if (it != in.crops.end()) h << "<img alt=\"defect " << d.id << "\" src=\"data:image/jpeg;base64," << detect::base64Encode(it->second) << "\"><br>";
     if (d.cls == 0)
       h << "length " << measured(d, "length_mm", 1) << " mm, width " << (d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) : measured(d, "mean_width_mm", 2))
         << " mm (max " << measured(d, "max_width_mm", 2) << ")";

@@ -22,7 +22,6 @@ struct HtmlInput {
   std::vector<std::pair<std::string, std::string>> facts;  // run facts shown at the top (label, value)
 };
 
-std::string base64(const std::vector<unsigned char>& bytes);
 std::string htmlReport(const HtmlInput& in);
 
 }  // namespace dm::report
