@@ -12,7 +12,7 @@ BASE=(
   build-essential cmake ninja-build pkg-config git
   libvulkan-dev vulkan-validationlayers vulkan-tools
   glslang-tools glslang-dev spirv-tools
-  libeigen3-dev libopencv-dev libflann-dev liblz4-dev
+  libeigen3-dev libopencv-dev libflann-dev liblz4-dev libxxhash-dev
   colmap
   nlohmann-json3-dev libcli11-dev libspdlog-dev libyaml-cpp-dev libbenchmark-dev
   libopen3d-dev  # benchmark peer only (DBSCAN); the build works without it

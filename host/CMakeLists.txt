@@ -12,7 +12,9 @@ add_library(defectmap_host STATIC
   synth/synth.cpp
   cluster/dbscan.cpp
   cluster/instances.cpp
+  core/backend.cpp
   scale/align.cpp
+  vote/cull.cpp
   vote/vote.cpp
   eval/detection_eval.cpp
   eval/ground_truth.cpp
@@ -22,6 +24,8 @@ add_library(defectmap_host STATIC
   detect/classical.cpp
   io/atomic_write.cpp
   io/colmap_model.cpp
+  io/colmap_text.cpp
+  io/colmap_binary.cpp
   io/calibration.cpp
   io/poses.cpp
   io/dataset.cpp
@@ -45,12 +49,22 @@ add_library(defectmap_host STATIC
   report/html_report.cpp
   run/progress.cpp
   run/stage_cache.cpp
-  run/reconstruct.cpp
+  run/frame_product.cpp
+  run/dataset_stage.cpp
+  run/frames_stage.cpp
+  run/reconstruct_stage.cpp
+  run/densify_stage.cpp
+  run/vote_stage.cpp
+  run/cluster_stage.cpp
   run/measure_view.cpp
+  run/defect_records.cpp
+  run/quantify_stage.cpp
+  run/outputs_stage.cpp
+  run/run_json.cpp
   run/pipeline.cpp)
 target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json yaml-cpp
-  Threads::Threads OpenMP::OpenMP_CXX lz4)
+  spdlog::spdlog Threads::Threads OpenMP::OpenMP_CXX lz4 xxhash)
 
 add_executable(defectmap
   cli/main.cpp
@@ -62,6 +76,8 @@ add_executable(defectmap
   cli/tiles_cmd.cpp)
 target_link_libraries(defectmap PRIVATE defectmap_host defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
 target_compile_definitions(defectmap PRIVATE DEFECTMAP_VERSION="${PROJECT_VERSION}")
+# run.json records the version too (it is written by the library).
+set_source_files_properties(run/run_json.cpp PROPERTIES COMPILE_DEFINITIONS DEFECTMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The built-in grade tables, embedded so the program needs no data files beside it.

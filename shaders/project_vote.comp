@@ -12,6 +12,7 @@ layout(std430, set = 0, binding = PV_BIND_VIEWS) readonly buffer ViewBuf { ViewR
 layout(std430, set = 0, binding = PV_BIND_MASKS) readonly buffer MaskBuf { uint mask_words[]; };
 layout(std430, set = 0, binding = PV_BIND_DEPTHS) readonly buffer DepthBuf { float depths[]; };
 layout(std430, set = 0, binding = PV_BIND_COUNTS) buffer CountBuf { uint counts[]; };
+layout(std430, set = 0, binding = PV_BIND_TASKS) readonly buffer TaskBuf { VoteTask tasks[]; };
 layout(push_constant) uniform Push { ProjectVoteParams p; };
 
 // Nearest pixel of a full-resolution coordinate in an image of `size` pixels (image `full` wide); -1 outside.
@@ -30,35 +31,40 @@ bool in_track(uint first, uint last, uint view) {
   return false;
 }
 
-void main() {
-  const uint i = (gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
-  if (i >= p.point_count) return;
+// One (point, view) pair: the point's counts get this view's observation and hits.
+void vote(uint i, ViewRecord v) {
   const vec3 x = points[i].xyz;
   const uint t0 = track_offsets[i], t1 = track_offsets[i + 1u];
   const bool tracked = t1 > t0;
-  uint c[PV_COUNTS];
-  for (uint k = 0u; k < PV_COUNTS; ++k) c[k] = counts[i * PV_COUNTS + k];
-  for (uint vi = 0u; vi < p.view_count; ++vi) {
-    const ViewRecord v = views[vi];
-    if (tracked && !in_track(t0, t1, v.global_index)) continue;
-    precise const vec3 q = vec3(dot(v.r0.xyz, x) + v.r0.w, dot(v.r1.xyz, x) + v.r1.w, dot(v.r2.xyz, x) + v.r2.w);
-    if (!(q.z > 0.0)) continue;
-    const vec2 uv = distort_project(q, v.intr, v.dist0, v.dist1);
-    const float u = uv.x, w = uv.y;
-    const int mu = lookup(u, v.image_width, v.mask_width), mv = lookup(w, v.image_height, v.mask_height);
-    if (mu < 0 || mv < 0) continue;
-    if (!tracked && v.depth_width > 0u) {
-      const int du = lookup(u, v.image_width, v.depth_width), dv = lookup(w, v.image_height, v.depth_height);
-      if (du < 0 || dv < 0) continue;
-      const float d = depths[v.depth_offset + uint(dv) * v.depth_width + uint(du)];
-      if (!(d > 0.0) || abs(d - q.z) > v.tol_abs + v.tol_rel * q.z) continue;  // hidden, or no depth to tell
-    }
-    c[0] += 1u;
-    const uint m = v.mask_offset * 2u + uint(mv) * v.mask_width + uint(mu);
-    const uint bits = (mask_words[m >> 1u] >> ((m & 1u) * 16u)) & 0xffffu;
-    if ((bits & 0x1ffu) != 0u) c[1] += 1u;
-    for (uint k = 0u; k < PV_CLASSES; ++k)
-      if ((bits & (1u << k)) != 0u) c[2u + k] += 1u;
+  if (tracked && !in_track(t0, t1, v.global_index)) return;
+  precise const vec3 q = vec3(dot(v.r0.xyz, x) + v.r0.w, dot(v.r1.xyz, x) + v.r1.w, dot(v.r2.xyz, x) + v.r2.w);
+  if (!(q.z > 0.0)) return;
+  precise const float xn = q.x / q.z, yn = q.y / q.z;
+  if (!(xn * xn + yn * yn <= v.r2_max)) return;
+  const vec2 uv = distort_project(q, v.intr, v.dist0, v.dist1);
+  const float u = uv.x, w = uv.y;
+  const int mu = lookup(u, v.image_width, v.mask_width), mv = lookup(w, v.image_height, v.mask_height);
+  if (mu < 0 || mv < 0) return;
+  if (!tracked && v.depth_width > 0u) {
+    const int du = lookup(u, v.image_width, v.depth_width), dv = lookup(w, v.image_height, v.depth_height);
+    if (du < 0 || dv < 0) return;
+    const float d = depths[v.depth_offset + uint(dv) * v.depth_width + uint(du)];
+    if (!(d > 0.0) || abs(d - q.z) > v.tol_abs + v.tol_rel * q.z) return;  // hidden, or no depth to tell
   }
-  for (uint k = 0u; k < PV_COUNTS; ++k) counts[i * PV_COUNTS + k] = c[k];
+  const uint base = i * PV_COUNTS;
+  atomicAdd(counts[base], 1u);
+  const uint m = v.mask_offset * 2u + uint(mv) * v.mask_width + uint(mu);
+  const uint bits = (mask_words[m >> 1u] >> ((m & 1u) * 16u)) & 0x1ffu;
+  if (bits == 0u) return;
+  atomicAdd(counts[base + 1u], 1u);
+  for (uint k = 0u; k < PV_CLASSES; ++k)
+    if ((bits & (1u << k)) != 0u) atomicAdd(counts[base + 2u + k], 1u);
+}
+
+void main() {
+  const uint t = gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x;
+  if (t >= p.task_count) return;
+  const VoteTask task = tasks[t];
+  const ViewRecord v = views[task.view];
+  for (uint k = gl_LocalInvocationID.x; k < task.count; k += gl_WorkGroupSize.x) vote(task.first + k - p.point_base, v);
 }

@@ -34,6 +34,11 @@ add_executable(defectmap_tests
   host/quantify/crack_test.cpp
   host/quantify/area_test.cpp
   host/run/pipeline_test.cpp
+  host/run/resume_test.cpp
+  host/run/frame_product_test.cpp
+  host/run/config_test.cpp
+  host/core/backend_test.cpp
+  host/vote/cull_test.cpp
   host/run/cli_errors_test.cpp
   host/sfm/colmap_test.cpp)
 target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})

@@ -115,11 +115,16 @@ std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::p
       const std::size_t last = std::min(nViews, first + batch);
       const BatchData b = makeBatch(w, first, last);  // generation is not timed
       const vote::Batch packed = vote::pack(b.views, {});
-      r.wallMs += timeNs([&] { gpu.addBatch(packed.records, packed.maskWords, packed.depths); }) / 1e6;
+      // Every view against every point (the kernel's throughput; the pipeline culls first, vote/cull.h).
+      std::vector<iface::VoteTask> tasks;
+      for (std::uint32_t k = 0; k < b.views.size(); ++k)
+        for (std::uint32_t a = 0; a < nPoints; a += 512)
+          tasks.push_back({k, a, std::min<std::uint32_t>(512, static_cast<std::uint32_t>(nPoints) - a), 0});
+      r.wallMs += timeNs([&] { gpu.addBatch(packed.records, packed.maskWords, packed.depths, tasks); }) / 1e6;
       if (withRef)
         r.refMs += timeNs([&] {
                      ref::projectVote(w.points, w.offsets, std::span<const std::uint32_t>(&dummyTrack, 1),
-                                      packed.records, packed.maskWords, packed.depths, refCounts);
+                                      packed.records, packed.maskWords, packed.depths, tasks, refCounts);
                    }) /
                    1e6;
       ++r.batches;

@@ -1,5 +1,6 @@
 #include "project_vote.h"
 
+#include <algorithm>
 #include <numeric>
 
 #include "engine/context.h"
@@ -15,12 +16,12 @@ using namespace dm::iface;
 ProjectVote::ProjectVote(Context& ctx)
     : ctx_(ctx),
       local_(pickLocalSize(ctx.limits(), PV_LOCAL_SIZE_DEFAULT, 0)),
-      pipeline_(
-          ctx, {"project_vote",
-                project_vote_spirv,
-                {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::ReadWrite},
-                sizeof(ProjectVoteParams),
-                {{SPEC_LOCAL_SIZE_X, local_}}}) {}
+      pipeline_(ctx, {"project_vote",
+                      project_vote_spirv,
+                      {Access::Read, Access::Read, Access::Read, Access::Read, Access::Read, Access::Read,
+                       Access::ReadWrite, Access::Read},
+                      sizeof(ProjectVoteParams),
+                      {{SPEC_LOCAL_SIZE_X, local_}}}) {}
 
 void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::uint32_t> offsets,
                             std::span<const std::uint32_t> views) {
@@ -39,30 +40,58 @@ void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::u
   gpuNs_ = 0;
 }
 
+std::vector<VoteTask> splitTasks(std::span<const VoteTask> tasks, std::span<const Chunk> chunks, std::uint64_t padTo,
+                                 std::vector<TaskChunk>& layout) {
+  std::vector<VoteTask> out;
+  layout.clear();
+  for (const Chunk& c : chunks) {
+    TaskChunk tc{c.first, c.count, out.size(), 0};
+    const std::uint64_t end = c.first + c.count;
+    for (const VoteTask& t : tasks) {
+      const std::uint64_t a = std::max<std::uint64_t>(t.first, c.first), b = std::min<std::uint64_t>(t.first + t.count, end);
+      if (a >= b) continue;
+      out.push_back({t.view, static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a), 0});
+      ++tc.tasks;
+    }
+    while ((out.size() - tc.firstTask) % padTo) out.push_back({0, static_cast<std::uint32_t>(c.first), 0, 0});
+    layout.push_back(tc);
+  }
+  return out;
+}
+
 void ProjectVote::addBatch(std::span<const ViewRecord> views, std::span<const std::uint32_t> masks,
-                           std::span<const float> depths) {
+                           std::span<const float> depths, std::span<const VoteTask> tasks) {
   if (!countBuf_) throw EngineError("project_vote: setPoints() first");
-  if (views.empty() || points_ == 0) return;
-  Buffer viewBuf = deviceBufferFrom(ctx_, views, "vote-views");
-  Buffer maskBuf = deviceBufferFrom(ctx_, masks, "vote-masks");
-  Buffer depthBuf = deviceBufferFrom(ctx_, depths, "vote-depths");
+  for (const VoteTask& t : tasks)
+    if (t.view >= views.size() || std::uint64_t(t.first) + t.count > points_)
+      throw EngineError("project_vote: a task lies outside the batch's views or the points");
+  if (views.empty() || points_ == 0 || tasks.empty()) return;
   const DeviceLimits& lim = ctx_.limits();
   const std::uint64_t align = lim.minStorageBufferOffsetAlignment;
   // Chunk starts: aligned offsets for points (16 B), offsets (4 B) and counts (44 B) bindings.
-  std::uint64_t granule = local_;
+  std::uint64_t granule = 1;
   for (std::uint64_t bytes : {16ull, 4ull, 4ull * PV_COUNTS}) granule = lcm64(granule, align / std::gcd(align, bytes));
+  std::vector<TaskChunk> layout;
+  const std::vector<VoteTask> packed =
+      splitTasks(tasks, chunks(points_, 4ull * PV_COUNTS, granule, lim), align / std::gcd(align, std::uint64_t(16)), layout);
+  Buffer viewBuf = deviceBufferFrom(ctx_, views, "vote-views");
+  Buffer maskBuf = deviceBufferFrom(ctx_, masks, "vote-masks");
+  Buffer depthBuf = deviceBufferFrom(ctx_, depths, "vote-depths");
+  Buffer taskBuf = deviceBufferFrom(ctx_, std::span<const VoteTask>(packed), "vote-tasks");
   Recorder rec(ctx_, true);
-  for (const Chunk& c : chunks(points_, 4ull * PV_COUNTS, granule, lim)) {
-    const GroupGrid g = groupGrid((c.count + local_ - 1) / local_, lim);
-    const ProjectVoteParams p{static_cast<std::uint32_t>(c.count), static_cast<std::uint32_t>(views.size()), g.x, 0};
+  for (const TaskChunk& c : layout) {
+    if (c.tasks == 0) continue;
+    const GroupGrid g = groupGrid(c.tasks, lim);
+    const ProjectVoteParams p{static_cast<std::uint32_t>(c.tasks), g.x, static_cast<std::uint32_t>(c.firstPoint), 0};
     rec.dispatch(pipeline_,
-                 {{&pointBuf_, c.first * 16, c.count * 16},
-                  {&offsetBuf_, c.first * 4, (c.count + 1) * 4},
+                 {{&pointBuf_, c.firstPoint * 16, c.points * 16},
+                  {&offsetBuf_, c.firstPoint * 4, (c.points + 1) * 4},
                   {&trackBuf_},
                   {&viewBuf},
                   {&maskBuf},
                   {&depthBuf},
-                  {&countBuf_, c.first * 4 * PV_COUNTS, c.count * 4 * PV_COUNTS}},
+                  {&countBuf_, c.firstPoint * 4 * PV_COUNTS, c.points * 4 * PV_COUNTS},
+                  {&taskBuf, c.firstTask * sizeof(VoteTask), c.tasks * sizeof(VoteTask)}},
                  p, g);
   }
   rec.submitAndWait();

@@ -1,7 +1,8 @@
 // GPU wrapper of project_vote (contract: shaders/iface/project_vote.h; twin: kernels-ref/project_vote.h).
-// Points and tracks are uploaded once; views come in batches (addBatch), each with its masks and depths, so
-// a long sequence never has to fit at once; counts accumulate on the device. Points are dispatched in chunks
-// whose counts fit one storage binding.
+// Points and tracks are uploaded once (setPoints); views come in batches (addBatch), each with its masks,
+// depths and the culled task list, so a long sequence never has to fit at once; counts accumulate on the device
+// and are read back once (counts()). When the counts of all points exceed one storage binding, points are
+// dispatched in chunks, each with the tasks that fall in it (a task across a chunk border is split).
 #pragma once
 #include <cstdint>
 #include <span>
@@ -20,10 +21,12 @@ class ProjectVote {
   explicit ProjectVote(Context& ctx);
   void setPoints(std::span<const iface::vec4> points, std::span<const std::uint32_t> trackOffsets,
                  std::span<const std::uint32_t> trackViews);
+  // Tasks' points are indices into the points of setPoints; their views index `views`.
   void addBatch(std::span<const iface::ViewRecord> views, std::span<const std::uint32_t> maskWords,
-                std::span<const float> depths);
+                std::span<const float> depths, std::span<const iface::VoteTask> tasks);
   std::vector<std::uint32_t> counts() const;  // N * PV_COUNTS
   double gpuNs() const { return gpuNs_; }     // all batches so far
+  std::uint32_t localSize() const { return local_; }
 
  private:
   Context& ctx_;
@@ -33,5 +36,14 @@ class ProjectVote {
   Buffer pointBuf_, offsetBuf_, trackBuf_, countBuf_;
   double gpuNs_ = 0;
 };
+
+// The tasks of each chunk of points, each chunk's list padded with empty tasks to a multiple of
+// `padTo` tasks (so every list starts at an aligned binding offset in one buffer). Exposed for the tests.
+struct TaskChunk {
+  std::uint64_t firstPoint = 0, points = 0;   // the chunk
+  std::uint64_t firstTask = 0, tasks = 0;     // its tasks in the packed list (tasks counts real ones only)
+};
+std::vector<iface::VoteTask> splitTasks(std::span<const iface::VoteTask> tasks, std::span<const struct Chunk> chunks,
+                                        std::uint64_t padTo, std::vector<TaskChunk>& layout);
 
 }  // namespace dm::engine

@@ -14,7 +14,7 @@
 #include "io/colmap_model.h"
 #include "io/format_error.h"
 #include "report/ply.h"
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::cli {
 

@@ -1,6 +1,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <map>
@@ -12,6 +14,12 @@
 #endif
 
 int main(int argc, char** argv) {
+  // Frames come and go as buffers of tens of MB each. glibc would hand every one back to the kernel when it is
+  // freed and fault it in page by page when the next frame needs it (a third of the frames stage's time on a
+  // virtual machine); keep freed memory for reuse instead. Peak memory is unchanged: it is bounded by what a
+  // batch of frames holds at once.
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   auto logger = spdlog::stderr_color_mt("defectmap");
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "core/backend.h"
 #include "engine/buffer.h"
 #include "engine/context.h"
 #include "engine/kernels/area_integrate.h"
@@ -30,6 +31,7 @@ Handler addSelftest(CLI::App& app) {
     opt.device = *device;
     engine::Context ctx(opt);
     std::printf("device: %s\n", ctx.choiceReason().c_str());
+    const auto gpuBackend = Backend::onDevice(ctx), refBackend = Backend::reference();
 
     const std::uint32_t w = 1023, h = 769;
     std::mt19937 rng(7);
@@ -79,8 +81,8 @@ Handler addSelftest(CLI::App& app) {
           depth[static_cast<std::size_t>(v) * 256 + u] =
               static_cast<std::uint16_t>(z > 0 && z < 3000 ? std::lround(z) : 0);
         }
-      scale::Aligner onGpu(&ctx, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0),
-          onRef(nullptr, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
+      scale::Aligner onGpu(*gpuBackend, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0),
+          onRef(*refBackend, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
       const auto g = onGpu.align(depth), r = onRef.align(depth);
       std::size_t bad = 0, valid = 0;
       for (std::size_t i = 0; i < g.depth.size(); ++i) {
@@ -115,8 +117,8 @@ Handler addSelftest(CLI::App& app) {
         v.mask = masks[k];
         views.push_back(v);
       }
-      const auto g = vote::countVotes(&ctx, pts, {}, {}, views, {}),
-                 r = vote::countVotes(nullptr, pts, {}, {}, views, {});
+      const auto g = vote::countVotes(*gpuBackend, pts, {}, {}, views, {}),
+                 r = vote::countVotes(*refBackend, pts, {}, {}, views, {});
       std::size_t bad = 0, seen = 0;
       for (std::size_t i = 0; i < pts.size(); ++i) {
         seen += r[i].observations > 0;

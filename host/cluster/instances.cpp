@@ -189,6 +189,21 @@ void principalAxes(const std::vector<Vector3f>& pts, const std::vector<Index>& m
   }
 }
 
+void ClusterOptions::check() const {
+  auto fail = [](const std::string& m) { throw std::invalid_argument("cluster." + m); };
+  auto nonNegative = [&](double v, const char* name) {
+    if (!(v >= 0) || !std::isfinite(v)) fail(std::string(name) + " must be >= 0 (0: automatic)");
+  };
+  nonNegative(eps, "eps_mm");
+  nonNegative(pcaRadius, "pca_radius_mm");
+  nonNegative(remergeGap, "remerge_gap_mm");
+  if (minPts < 1) fail("min_pts must be >= 1");
+  if (minPiece < 0) fail("min_piece must be >= 0 (0: min_pts)");
+  if (!(splitAngleDeg > 0 && splitAngleDeg <= 90)) fail("split_angle_deg must be in (0, 90]");
+  if (!(mergeAngleDeg > 0 && mergeAngleDeg <= 90)) fail("merge_angle_deg must be in (0, 90]");
+  if (!(junctionLinearity >= 0 && junctionLinearity <= 1)) fail("junction linearity must be in [0, 1]");
+}
+
 ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vector<int>& cls,
                              const ClusterOptions& o) {
   if (cls.size() != points.size())

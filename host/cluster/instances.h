@@ -20,6 +20,8 @@ struct ClusterOptions {
                                    // touching pieces rejoin within splitAngleDeg
   double remergeGap = 0;           // largest end-to-end gap bridged (mm); 0: 3 x pcaRadius (spans a junction)
   int minPiece = 0;                // pieces smaller than this join their nearest neighbour; 0: minPts
+  // Throws std::invalid_argument naming the option (config names) when a value is out of range.
+  void check() const;
 };
 
 struct Instance {

@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::detect {
 

@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::detect {
 

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "core/classes.h"
 #include "io/format_error.h"
 
 namespace dm::eval {
@@ -45,7 +46,7 @@ GroundTruth readGroundTruth(const std::filesystem::path& file) {
       for (const auto& p : e.at("surface_points")) d.points.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
       if (e.contains("widths_mm")) d.widths = e["widths_mm"].get<std::vector<double>>();
       if (d.id != static_cast<int>(gt.defects.size()) || d.surface < 0 || d.surface >= static_cast<int>(gt.scene.surfaces.size()) ||
-          (d.cls == 0 && d.widths.size() != d.points.size()))
+          (isLineClass(d.cls) && d.widths.size() != d.points.size()))
         throw io::formatError(file.string(), "defect " + std::to_string(d.id), "inconsistent ids, surface or widths");
       synth::measure(d);
       gt.defects.push_back(std::move(d));

@@ -61,6 +61,22 @@ bool Camera::hasDistortion() const {
   return false;
 }
 
+double Camera::maxRadius2() const {
+  const auto& d = dist;
+  auto rho = [&](double r) {
+    const double r2 = r * r, r4 = r2 * r2, r6 = r4 * r2;
+    return r * (1 + d[0] * r2 + d[1] * r4 + d[4] * r6) / (1 + d[5] * r2 + d[6] * r4 + d[7] * r6);
+  };
+  constexpr double kMax = 20, kStep = 1.0 / 512;
+  double prev = 0;
+  for (double r = kStep; r <= kMax; r += kStep) {
+    const double now = rho(r);
+    if (!(now > prev)) return (r - kStep) * (r - kStep);
+    prev = now;
+  }
+  return kMax * kMax;
+}
+
 Camera Camera::scaled(double s) const {
   Camera c = *this;
   c.width = static_cast<int>(std::lround(width * s));

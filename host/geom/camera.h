@@ -26,6 +26,10 @@ struct Camera {
   std::optional<Eigen::Vector3d> unproject(const Eigen::Vector2d& px) const;
 
   bool hasDistortion() const;
+  // The largest normalized radius² (x/z)² + (y/z)² up to which the radial model maps radii monotonically
+  // (r * radial(r) increasing), at most 400 (87 degrees off axis). Beyond it the polynomial folds back, and a
+  // point far outside the field of view would project inside the image: projections there are not images.
+  double maxRadius2() const;
   bool inside(const Eigen::Vector2d& px, double margin = 0) const {
     return px.x() >= -0.5 + margin && px.y() >= -0.5 + margin && px.x() < width - 0.5 - margin &&
            px.y() < height - 0.5 - margin;

@@ -218,19 +218,27 @@ void loadPoses(const json& j, const Ctx& c, Dataset& d) {
 
 }  // namespace
 
-std::vector<std::optional<geom::Pose>> posesByName(const ColmapModel& m, const std::vector<Frame>& frames) {
-  std::map<std::string, const ColmapImage*> byName;
-  for (const auto& [id, im] : m.images) byName[im.name] = &im;
-  std::vector<std::optional<geom::Pose>> out(frames.size());
+std::vector<std::optional<std::uint32_t>> imagesOfFrames(const ColmapModel& m, const std::vector<Frame>& frames) {
+  std::map<std::string, std::uint32_t> byName;
+  for (const auto& [id, im] : m.images) byName[im.name] = id;
+  std::vector<std::optional<std::uint32_t>> out(frames.size());
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const auto& f = frames[i];
     for (const std::string& key : {f.rgb.filename().string(), f.name, f.name + f.rgb.extension().string(), f.name + ".png",
                                    f.name + ".jpg"})
       if (const auto it = byName.find(key); it != byName.end()) {
-        out[i] = it->second->pose;
+        out[i] = it->second;
         break;
       }
   }
+  return out;
+}
+
+std::vector<std::optional<geom::Pose>> posesByName(const ColmapModel& m, const std::vector<Frame>& frames) {
+  std::vector<std::optional<geom::Pose>> out(frames.size());
+  const auto images = imagesOfFrames(m, frames);
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    if (images[i]) out[i] = m.images.at(*images[i]).pose;
   return out;
 }
 
@@ -302,7 +310,14 @@ Dataset loadDataset(const fs::path& file) {
 }
 
 std::vector<std::uint16_t> readDepth(const Dataset& d, const Frame& f) {
-  const cv::Mat m = cv::imread(f.depth.string(), cv::IMREAD_UNCHANGED);
+  return depthFromImage(d, f, cv::imread(f.depth.string(), cv::IMREAD_UNCHANGED));
+}
+
+std::vector<std::uint16_t> decodeDepth(const Dataset& d, const Frame& f, const std::vector<unsigned char>& bytes) {
+  return depthFromImage(d, f, bytes.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_UNCHANGED));
+}
+
+std::vector<std::uint16_t> depthFromImage(const Dataset& d, const Frame& f, const cv::Mat& m) {
   if (m.empty()) throw FormatError(f.depth.string() + ": cannot be read as an image (missing or corrupt)");
   if (m.type() != CV_16UC1) throw FormatError(f.depth.string() + ": depth must be a 16-bit single-channel image");
   if (m.cols != d.depth.width || m.rows != d.depth.height)

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "geom/camera.h"
 #include "geom/pose.h"
 
@@ -40,11 +42,16 @@ struct ColmapModel;
 // Frame poses of a COLMAP model, by image name: the frame's RGB file name, its name, or its name with the RGB
 // file's extension, .png or .jpg. nullopt for frames the model does not hold.
 std::vector<std::optional<geom::Pose>> posesByName(const ColmapModel& model, const std::vector<Frame>& frames);
+// The same matching, giving each frame's image id in the model.
+std::vector<std::optional<std::uint32_t>> imagesOfFrames(const ColmapModel& model, const std::vector<Frame>& frames);
 
 // Throws FormatError naming dataset.json (or the file it refers to) and the problem.
 Dataset loadDataset(const std::filesystem::path& file);
 
 // Reads a frame's depth as uint16 in the dataset's units (invalid values set to 0), checking size and type.
 std::vector<std::uint16_t> readDepth(const Dataset& d, const Frame& f);
+// The same from the file's bytes (read once by the caller, who also hashes them).
+std::vector<std::uint16_t> decodeDepth(const Dataset& d, const Frame& f, const std::vector<unsigned char>& bytes);
+std::vector<std::uint16_t> depthFromImage(const Dataset& d, const Frame& f, const cv::Mat& image);
 
 }  // namespace dm::io

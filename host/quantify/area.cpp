@@ -6,21 +6,16 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "engine/buffer.h"
-#include "engine/context.h"
-#include "engine/kernels/area_integrate.h"
-#include "kernels-ref/area_integrate.h"
+#include "core/backend.h"
 
 namespace dm::quantify {
 
 namespace {
 
-iface::AreaResult integrate(engine::Context* ctx, const iface::AreaImage& img) {
+iface::AreaResult integrate(Backend& backend, const iface::AreaImage& img) {
   iface::AreaQuery q;
   q.classMask = 1;
-  if (!ctx) return ref::areaIntegrate(img, q);
-  engine::AreaIntegrate kernel(*ctx);
-  return kernel.run(img, q);
+  return backend.integrate(img, q);
 }
 
 double percentileOf(std::vector<double>& v, double q) {
@@ -31,7 +26,7 @@ double percentileOf(std::vector<double>& v, double q) {
 
 }  // namespace
 
-AreaMeasurement measureArea(engine::Context* ctx, const cv::Mat& region, const geom::Camera& camera,
+AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom::Camera& camera,
                             std::span<const float> depth, std::span<const float> sx, std::span<const float> sy,
                             std::span<const float> area, const AreaOptions& o) {
   const std::size_t n = std::size_t(camera.width) * camera.height;
@@ -39,20 +34,27 @@ AreaMeasurement measureArea(engine::Context* ctx, const cv::Mat& region, const g
       sx.size() != n || sy.size() != n || area.size() != n)
     throw std::invalid_argument("measureArea: region and maps must match the camera's size");
   AreaMeasurement m;
-  std::vector<std::uint16_t> raster(n);
-  std::vector<float> sxsy(n);
-  for (int y = 0; y < region.rows; ++y)
-    for (int x = 0; x < region.cols; ++x) {
-      const std::size_t i = std::size_t(y) * camera.width + x;
-      raster[i] = region.at<uchar>(y, x) ? 1 : 0;
-      sxsy[i] = sx[i] * sy[i];
+  // The kernel runs on the region's box: no pixel outside it is in the region.
+  const cv::Rect box = cv::boundingRect(region);
+  if (box.empty()) return m;
+  const std::size_t bn = std::size_t(box.width) * box.height;
+  std::vector<std::uint16_t> raster(bn);
+  std::vector<float> sxsy(bn), tiltMap(bn);
+  for (int y = 0; y < box.height; ++y)
+    for (int x = 0; x < box.width; ++x) {
+      const std::size_t i = std::size_t(y + box.y) * camera.width + x + box.x, k = std::size_t(y) * box.width + x;
+      raster[k] = region.at<uchar>(y + box.y, x + box.x) ? 1 : 0;
+      sxsy[k] = sx[i] * sy[i];
+      tiltMap[k] = area[i];
     }
-  const iface::AreaImage tilt{std::uint32_t(camera.width), std::uint32_t(camera.height), area, raster, {}};
-  const iface::AreaImage flat{std::uint32_t(camera.width), std::uint32_t(camera.height), sxsy, raster, {}};
-  const auto a = integrate(ctx, tilt), b = integrate(ctx, flat);
+  const iface::AreaImage tilt{std::uint32_t(box.width), std::uint32_t(box.height), tiltMap, raster, {}};
+  const iface::AreaImage flat{std::uint32_t(box.width), std::uint32_t(box.height), sxsy, raster, {}};
+  auto a = integrate(backend, tilt);
+  const auto b = integrate(backend, flat);
   m.pixels = a.count;
   m.validPixels = a.validCount;
   if (a.count == 0) return m;
+  a.minX += box.x, a.maxX += box.x, a.minY += box.y, a.maxY += box.y;
   // Pixels at depth edges have no footprint: they get the mean of the others.
   m.area.value = a.validCount ? a.sum * double(a.count) / a.validCount : 0;
   m.areaScaleMap.value = b.validCount ? b.sum * double(b.count) / b.validCount : 0;
@@ -63,7 +65,7 @@ AreaMeasurement measureArea(engine::Context* ctx, const cv::Mat& region, const g
   for (int y = a.minY; y <= a.maxY; y += step)
     for (int x = a.minX; x <= a.maxX; x += step) {
       const std::size_t i = std::size_t(y) * camera.width + x;
-      if (!raster[i] || !(depth[i] > 0)) continue;
+      if (!region.at<uchar>(y, x) || !(depth[i] > 0)) continue;
       const auto r = camera.unproject({double(x), double(y)});
       if (r) pts.push_back(*r * depth[i]);
     }

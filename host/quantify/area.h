@@ -1,5 +1,5 @@
-// Area measurement of a defect region in one view (paper 000 §2.6.2): the area_integrate kernel (GPU, or its
-// reference with ctx == nullptr) over the region, once over the paper's Σ sx·sy (exact only for a surface
+// Area measurement of a defect region in one view (paper 000 §2.6.2): the area_integrate kernel (on the run's
+// backend) over the region, once over the paper's Σ sx·sy (exact only for a surface
 // facing the camera) and once over the tilt-aware footprint area; the region's extent on the surface
 // (principal axes of its back-projected pixels, 2nd-98th percentile); and a 95 % uncertainty from the
 // boundary (half a pixel all round) and the depth noise.
@@ -10,8 +10,8 @@
 #include "crack.h"
 #include "geom/camera.h"
 
-namespace dm::engine {
-class Context;
+namespace dm {
+class Backend;
 }
 
 namespace dm::quantify {
@@ -32,7 +32,7 @@ struct AreaMeasurement {
 
 // `region`: CV_8U (non-zero inside) at the maps' size; `depth`, `sx`, `sy`, `area` from the scale-map stage.
 // Pixels without a footprint (near depth edges) get the region's mean footprint.
-AreaMeasurement measureArea(engine::Context* ctx, const cv::Mat& region, const geom::Camera& camera,
+AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom::Camera& camera,
                             std::span<const float> depth, std::span<const float> sx, std::span<const float> sy,
                             std::span<const float> area, const AreaOptions& options = {});
 

@@ -24,7 +24,15 @@ double median(std::vector<double> v) {
 }
 
 
-float bilinear(const cv::Mat& img, double x, double y) {
+// An image window at `origin` of the full image, sampled in full-image coordinates.
+struct Window {
+  cv::Mat img;
+  cv::Point origin;
+};
+
+float bilinear(const Window& w, double xf, double yf) {
+  const cv::Mat& img = w.img;
+  const double x = xf - w.origin.x, y = yf - w.origin.y;
   if (x < 0 || y < 0 || x > img.cols - 1 || y > img.rows - 1) return NAN;
   const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
   const double fx = x - x0, fy = y - y0;
@@ -56,6 +64,8 @@ std::vector<Vector2d> smoothChain(const std::vector<cv::Point>& px, double sigma
   return out;
 }
 
+constexpr double kMaxHalfWidth = 200;  // px: a profile's walk to the mask's edge stops here
+
 struct Profile {
   double deficitPx = 0;  // ∫ (b - I) / b ds, px
   double minRatio = 1;   // darkest 1-px average / b
@@ -68,6 +78,15 @@ struct Profile {
 
 }  // namespace
 
+void CrackOptions::check() const {
+  auto fail = [](const std::string& m) { throw std::invalid_argument("quantify." + m); };
+  if (!(spurFactor >= 0) || !std::isfinite(spurFactor)) fail("spur_factor must be >= 0");
+  if (!(smoothPx >= 0) || !std::isfinite(smoothPx)) fail("skeleton smoothing must be >= 0 px");
+  if (!(interiorReflectance > 0 && interiorReflectance < 1)) fail("crack_interior_reflectance must be in (0, 1)");
+  if (!(gamma > 0) || !std::isfinite(gamma)) fail("gamma must be > 0");
+  if (planeRadiusPx < 1) fail("plane radius must be >= 1 px");
+}
+
 CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const geom::Camera& camera,
                               std::span<const float> depth, std::span<const float> sx, std::span<const float> sy,
                               const CrackOptions& o, std::span<const iface::vec2> rays) {
@@ -76,14 +95,19 @@ CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const g
       bgr.type() != CV_8UC3 || depth.size() != n || sx.size() != n || sy.size() != n)
     throw std::invalid_argument("measureCrack: region, image, depth and scale maps must match the camera's size");
   CrackMeasurement m;
-  // Linear luminance.
-  cv::Mat lut(1, 256, CV_32F);
-  for (int v = 0; v < 256; ++v) lut.at<float>(v) = static_cast<float>(std::pow(v / 255.0, o.gamma));
-  cv::Mat grey(bgr.size(), CV_32F);
-  for (int y = 0; y < bgr.rows; ++y)
-    for (int x = 0; x < bgr.cols; ++x) {
-      const auto& p = bgr.at<cv::Vec3b>(y, x);
-      grey.at<float>(y, x) = (lut.at<float>(p[0]) + lut.at<float>(p[1]) + lut.at<float>(p[2])) / 3.0f;
+  // Linear luminance, around the region only: a profile reaches at most kMaxHalfWidth + 6 px beyond the
+  // skeleton, so the window is the region's box widened by more than that (the whole image where it is cut).
+  constexpr int kWindowMargin = 210;
+  cv::Rect roi = cv::boundingRect(region);
+  roi = cv::Rect(roi.x - kWindowMargin, roi.y - kWindowMargin, roi.width + 2 * kWindowMargin, roi.height + 2 * kWindowMargin) &
+        cv::Rect(0, 0, bgr.cols, bgr.rows);
+  float lut[256];
+  for (int v = 0; v < 256; ++v) lut[v] = static_cast<float>(std::pow(v / 255.0, o.gamma));
+  Window grey{cv::Mat(roi.size(), CV_32F), roi.tl()};
+  for (int y = 0; y < roi.height; ++y)
+    for (int x = 0; x < roi.width; ++x) {
+      const auto& p = bgr.at<cv::Vec3b>(y + roi.y, x + roi.x);
+      grey.img.at<float>(y, x) = (lut[p[0]] + lut[p[1]] + lut[p[2]]) / 3.0f;
     }
 
   // Moments and orientation.
@@ -149,7 +173,7 @@ CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const g
       double dPlus = 0, dMinus = 0;
       for (int side = -1; side <= 1; side += 2) {
         double s = 0;
-        while (s < 200 && inside(region, pts[i].x() + side * (s + 0.25) * nrm.x(), pts[i].y() + side * (s + 0.25) * nrm.y()))
+        while (s < kMaxHalfWidth && inside(region, pts[i].x() + side * (s + 0.25) * nrm.x(), pts[i].y() + side * (s + 0.25) * nrm.y()))
           s += 0.25;
         (side > 0 ? dPlus : dMinus) = s + 0.125 + (s == 0 ? 0.0 : 0.0);
       }

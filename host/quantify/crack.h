@@ -30,6 +30,8 @@ struct CrackOptions {
   double gamma = 2.2;                 // the image's transfer curve (value = 255 * linear^(1/gamma))
   int planeRadiusPx = 12;
   double depthSigmaBaseMm = 0.5, depthSigmaRel = 0.001;  // sensor depth noise (for the uncertainty)
+  // Throws std::invalid_argument naming the option (config names) when a value is out of range.
+  void check() const;
 };
 
 struct CrackMeasurement {

@@ -1,11 +1,13 @@
 #include "grades.h"
 
+#include <algorithm>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "grades_data.h"
 #include "io/format_error.h"
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::quantify {
 
@@ -76,6 +78,25 @@ Grade grade(const GradeTable& t, double value, double uncertainty) {
     g.otherGrade = t.steps[hi != mid ? hi : lo].grade;
   }
   return g;
+}
+
+std::vector<GradeTable> loadGradeTables(const std::string& file, const std::vector<std::string>& standards) {
+  std::vector<GradeTable> tables;
+  if (!file.empty()) {
+    std::ifstream in(file);
+    if (!in) throw io::FormatError(file + ": cannot be opened");
+    tables = readGrades(in, file);
+  } else {
+    tables = builtinGrades();
+  }
+  if (standards.empty()) return tables;
+  std::vector<GradeTable> chosen;
+  for (const auto& id : standards) {
+    auto it = std::find_if(tables.begin(), tables.end(), [&](const auto& t) { return t.id == id; });
+    if (it == tables.end()) throw std::runtime_error("quantify.standards: no table '" + id + "' in the grades file");
+    chosen.push_back(*it);
+  }
+  return chosen;
 }
 
 }  // namespace dm::quantify

@@ -33,4 +33,8 @@ std::string builtinGradesText();
 
 Grade grade(const GradeTable& table, double value, double uncertainty);
 
+// The tables a run grades by: those of `file` (the built-in ones when empty), only the `standards` named (all when
+// empty). Throws naming the file, or the standard it does not hold.
+std::vector<GradeTable> loadGradeTables(const std::string& file, const std::vector<std::string>& standards);
+
 }  // namespace dm::quantify

@@ -23,8 +23,9 @@ int crossingNumber(const cv::Mat& s, int x, int y) {
 
 }  // namespace
 
-Skeleton skeletonize(const cv::Mat& region, double spurFactor) {
-  CV_Assert(region.type() == CV_8UC1);
+namespace {
+
+Skeleton skeletonizeWhole(const cv::Mat& region, double spurFactor) {
   cv::Mat bin = region > 0, skel;
   cv::ximgproc::thinning(bin, skel, cv::ximgproc::THINNING_ZHANGSUEN);
   cv::Mat dist;
@@ -128,6 +129,23 @@ Skeleton skeletonize(const cv::Mat& region, double spurFactor) {
   }
   out.chains = std::move(kept);
   return out;
+}
+
+}  // namespace
+
+Skeleton skeletonize(const cv::Mat& region, double spurFactor) {
+  CV_Assert(region.type() == CV_8UC1);
+  // On the region's box with two pixels of background around it: thinning and the distance transform are
+  // local, so the skeleton is the one of the whole image, found without visiting every pixel of it.
+  cv::Rect box = cv::boundingRect(region);
+  if (box.empty()) return {};
+  box = cv::Rect(box.x - 2, box.y - 2, box.width + 4, box.height + 4) & cv::Rect(0, 0, region.cols, region.rows);
+  Skeleton s = skeletonizeWhole(region(box), spurFactor);
+  const cv::Point o = box.tl();
+  for (auto& p : s.nodes) p += o;
+  for (auto& c : s.chains)
+    for (auto& p : c.pixels) p += o;
+  return s;
 }
 
 }  // namespace dm::quantify

@@ -84,14 +84,22 @@ cv::Mat ownership(const std::vector<const InstancePoints*>& instances, const geo
   return owners;
 }
 
-Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
-                double minShare, const cv::Mat* owners, int owner, int nearPx) {
-  const std::uint16_t bit = static_cast<std::uint16_t>(1u << inst.cls);
+cv::Mat classComponents(const cv::Mat& mask, int cls) {
+  const std::uint16_t bit = static_cast<std::uint16_t>(1u << cls);
   cv::Mat classMask(mask.size(), CV_8U);
-  for (int y = 0; y < mask.rows; ++y)
-    for (int x = 0; x < mask.cols; ++x) classMask.at<uchar>(y, x) = (mask.at<std::uint16_t>(y, x) & bit) ? 255 : 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    const std::uint16_t* m = mask.ptr<std::uint16_t>(y);
+    uchar* c = classMask.ptr<uchar>(y);
+    for (int x = 0; x < mask.cols; ++x) c[x] = (m[x] & bit) ? 255 : 0;
+  }
   cv::Mat labels;
   cv::connectedComponents(classMask, labels, 8, CV_32S);
+  return labels;
+}
+
+Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
+                double minShare, const cv::Mat* owners, int owner, int nearPx, const cv::Mat& components) {
+  const cv::Mat labels = components.empty() ? classComponents(mask, inst.cls) : components;
   std::map<int, int> count;
   int total = 0;
   cv::Mat near;
@@ -104,12 +112,18 @@ Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const ge
   Region r;
   r.mask = cv::Mat::zeros(mask.size(), CV_8U);
   r.hits = total;
-  for (const auto& [label, c] : count) {
-    if (label == 0 || c < std::max(1.0, minShare * total)) continue;
-    r.mask.setTo(255, labels == label);
-    ++r.components;
-  }
-  if (owners) r.mask.setTo(0, *owners != owner);
+  std::vector<int> chosen;  // sorted labels
+  for (const auto& [label, c] : count)
+    if (label != 0 && c >= std::max(1.0, minShare * total)) chosen.push_back(label);
+  r.components = static_cast<int>(chosen.size());
+  if (!chosen.empty())
+    for (int y = 0; y < mask.rows; ++y) {
+      const int* l = labels.ptr<int>(y);
+      const int* o = owners ? owners->ptr<int>(y) : nullptr;
+      uchar* m = r.mask.ptr<uchar>(y);
+      for (int x = 0; x < mask.cols; ++x)
+        if (l[x] != 0 && (!o || o[x] == owner) && std::binary_search(chosen.begin(), chosen.end(), l[x])) m[x] = 255;
+    }
   if (nearPx > 0) cv::bitwise_and(r.mask, near, r.mask);
   r.pixels = cv::countNonZero(r.mask);
   if (r.pixels > 0) r.box = cv::boundingRect(r.mask);

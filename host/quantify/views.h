@@ -41,10 +41,16 @@ struct Region {
 // cracks split by direction, a detection spanning two defects); each gets the part nearer its own points.
 cv::Mat ownership(const std::vector<const InstancePoints*>& instances, const geom::Camera& camera, const geom::Pose& pose);
 
+// The connected components (8-connected, CV_32S labels, 0 outside) of one class's pixels in a class-bitmask raster:
+// computed once per view and class, shared by every defect of the class measured there.
+cv::Mat classComponents(const cv::Mat& mask, int cls);
+
 // The components of the class's mask that at least `minShare` of the projected points' hits fall in; with an
 // ownership map, only the pixels `owner` owns; with `nearPx` > 0, only those within nearPx of a projected point
 // (for cracks, whose points follow them closely: a crossing partner measured from another view is cut off).
+// `components`: classComponents(mask, instance.cls), computed here when empty.
 Region regionOf(const InstancePoints& instance, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
-                double minShare = 0.05, const cv::Mat* owners = nullptr, int owner = -1, int nearPx = 0);
+                double minShare = 0.05, const cv::Mat* owners = nullptr, int owner = -1, int nearPx = 0,
+                const cv::Mat& components = cv::Mat());
 
 }  // namespace dm::quantify

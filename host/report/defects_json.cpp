@@ -3,7 +3,7 @@
 #include <map>
 
 #include "defects_schema.h"
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::report {
 
@@ -67,7 +67,7 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
     e["representative"] = d.views.empty() ? json(nullptr) : e["views"][0];
     e["measurements"] = values(d.values);
     e["below_resolution"] = d.belowResolution;
-    if (d.cls == 0) {
+    if (isLineClass(d.cls)) {
       e["resolution_limit_mm"] = d.resolutionLimitMm;
       e["length_source"] = d.lengthSource.empty() ? json(nullptr) : json(d.lengthSource);
     }

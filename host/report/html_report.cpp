@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "detect/annotations.h"
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::report {
 
@@ -50,9 +50,9 @@ std::string htmlReport(const HtmlInput& in) {
   h << "<h1>" << esc(in.title) << "</h1>\n<p>Scene: <code>" << esc(in.scene) << "</code></p>\n<table>";
   for (const auto& [k, v] : in.facts) h << "<tr><th class=l>" << esc(k) << "</th><td class=l>" << esc(v) << "</td></tr>";
   h << "</table>\n<h2>Summary</h2>\n<table><tr><th class=l>class</th><th>defects</th></tr>";
-  int counts[9] = {};
+  int counts[kClassCount] = {};
   for (const auto& d : defects) ++counts[d.cls];
-  for (int c = 0; c < 9; ++c)
+  for (int c = 0; c < kClassCount; ++c)
     if (counts[c]) h << "<tr><td class=l>" << kClassNames[c] << "</td><td>" << counts[c] << "</td></tr>";
   h << "<tr><th class=l>all</th><th>" << defects.size() << "</th></tr></table>\n";
   for (const auto& t : in.standards) {
@@ -86,7 +86,7 @@ std::string htmlReport(const HtmlInput& in) {
     h << "<br>";
     const auto it = in.crops.find(d.id);
     if (it != in.crops.end()) h << "<img alt=\"defect " << d.id << "\" src=\"data:image/jpeg;base64," << detect::base64Encode(it->second) << "\"><br>";
-    if (d.cls == 0)
+    if (isLineClass(d.cls))
       h << "length " << measured(d, "length_mm", 1) << " mm, width " << (d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) : measured(d, "mean_width_mm", 2))
         << " mm (max " << measured(d, "max_width_mm", 2) << ")";
     else

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "io/atomic_write.h"
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::report {
 

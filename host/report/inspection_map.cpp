@@ -10,24 +10,11 @@
 #include <sstream>
 
 #include "io/atomic_write.h"
-#include "synth/classes.h"
+#include "core/classes.h"
 
 namespace dm::report {
 
 using Eigen::Vector3d;
-
-std::array<std::uint8_t, 3> classColour(int cls) {
-  static const std::array<std::array<std::uint8_t, 3>, 9> c = {{{220, 20, 60},    // crack: crimson
-                                                                {255, 140, 0},    // detachment: orange
-                                                                {139, 69, 19},    // spalling: brown
-                                                                {178, 34, 178},   // rebar exposure: purple
-                                                                {0, 128, 128},    // material separation: teal
-                                                                {30, 144, 255},   // damage: blue
-                                                                {0, 170, 0},      // leak: green
-                                                                {200, 200, 0},    // lifting: olive
-                                                                {0, 200, 255}}};  // efflorescence: cyan
-  return c[std::clamp(cls, 0, 8)];
-}
 
 PlaneSegmentation segmentPlanes(const std::vector<Eigen::Vector3f>& pts, const Vector3d& upIn, double thr, int maxPlanes) {
   PlaneSegmentation seg;
@@ -247,7 +234,7 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
   const int ly = by + 40;
   std::vector<bool> present(9, false);
   for (const auto& d : defects) present[d.cls] = true;
-  for (int c = 0; c < 9; ++c) {
+  for (int c = 0; c < kClassCount; ++c) {
     if (!present[c]) continue;
     const auto col = classColour(c);
     cv::rectangle(img, {lx, ly - 10, 14, 14}, cv::Scalar(col[2], col[1], col[0]), cv::FILLED);

@@ -27,8 +27,6 @@ struct PlaneSegmentation {
 PlaneSegmentation segmentPlanes(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& up,
                                 double thresholdMm = 10, int maxPlanes = 10);
 
-std::array<std::uint8_t, 3> classColour(int cls);  // RGB
-
 struct MapInput {
   const std::vector<Eigen::Vector3f>* points = nullptr;
   const std::vector<std::array<std::uint8_t, 3>>* rgb = nullptr;

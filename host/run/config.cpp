@@ -2,8 +2,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
-#include <set>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <variant>
 
 #include "io/format_error.h"
 
@@ -31,6 +35,7 @@ json fromYaml(const YAML::Node& n) {
       if (n.Tag() == "!") return s;  // quoted
       if (s == "true" || s == "yes") return true;
       if (s == "false" || s == "no") return false;
+      // Integers only when they fit; anything else numeric is a double, so a range check sees the real value.
       try {
         std::size_t used = 0;
         const long long i = std::stoll(s, &used);
@@ -50,125 +55,170 @@ json fromYaml(const YAML::Node& n) {
   }
 }
 
-struct Reader {
-  const json& j;
-  std::string source, section;
-  std::set<std::string> used;
-  std::string where(const std::string& k) const { return section.empty() ? k : section + "." + k; }
-  template <class T>
-  void get(const char* key, T& v) {
-    if (!j.contains(key)) return;
-    used.insert(key);
-    try {
-      v = j[key].get<T>();
-    } catch (const json::exception&) {
-      throw io::formatError(source, where(key), "has the wrong type (" + j[key].dump() + ")");
-    }
-  }
-  void path(const char* key, fs::path& v) {
-    std::string s;
-    get(key, s);
-    if (j.contains(key)) v = s;
-  }
-  template <class T>
-  void positive(const char* key, T& v) {
-    get(key, v);
-    if (j.contains(key) && !(v > 0)) throw io::formatError(source, where(key), "must be > 0");
-  }
-  void finish() const {
-    for (const auto& [k, v] : j.items())
-      if (!used.count(k)) throw io::formatError(source, where(k), "unknown key");
-  }
+// ---- every option once: where it lives, its type, its bounds ----
+
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  bool loOpen = false;  // lo itself excluded
 };
 
-const json& sectionOf(const json& j, const char* name, const std::string& source) {
-  static const json empty = json::object();
-  if (!j.contains(name)) return empty;
-  if (!j[name].is_object()) throw io::formatError(source, name, "must be a mapping of options");
-  return j[name];
+using Ref = std::variant<std::string*, bool*, int*, std::uint32_t*, double*, float*, fs::path*, std::vector<std::string>*,
+                         std::map<std::string, std::string>*>;
+
+struct Option {
+  const char* section;  // "" for top-level keys
+  const char* key;
+  std::function<Ref(RunConfig&)> ref;
+  Range range = {};
+  std::vector<std::string> choices = {};  // strings: the values allowed (empty: any)
+};
+
+#define DM_REF(expr) [](RunConfig& c) -> Ref { return &(c.expr); }
+
+const std::vector<Option>& options() {
+  static const std::vector<Option> o = {
+      {"", "device", DM_REF(device)},
+      {"reconstruct", "poses", DM_REF(poses), {}, {"auto", "known", "colmap"}},
+      {"reconstruct", "matcher", DM_REF(matcher), {}, {"sequential", "exhaustive"}},
+      {"reconstruct", "sequential_overlap", DM_REF(sequentialOverlap), {1, 10000}},
+      {"reconstruct", "sift_max_image_size", DM_REF(siftMaxImageSize), {64, 65536}},
+      {"reconstruct", "colmap", DM_REF(colmap)},
+      {"reconstruct", "densify", DM_REF(densify)},
+      {"reconstruct", "voxel_mm", DM_REF(densifyOptions.voxelMm), {0, 1000, true}},
+      {"reconstruct", "pixel_step", DM_REF(densifyOptions.pixelStep), {0, 1024}},
+      {"reconstruct", "min_samples", DM_REF(densifyOptions.minSamples), {1, 1000000}},
+      {"reconstruct", "max_depth_mm", DM_REF(densifyOptions.maxDepthMm), {0, 1e6}},
+      {"scale", "mask_scale", DM_REF(maskScale), {0.0625, 1}},
+      {"masks", "detector", DM_REF(detector), {}, {"masks", "classical"}},
+      {"masks", "min_confidence", DM_REF(minConfidence), {0, 1}},
+      {"masks", "class_aliases", DM_REF(classAliases)},
+      {"vote", "tau1", DM_REF(vote.tau1), {0, 1, true}},
+      {"vote", "tau2", DM_REF(vote.tau2), {0, 1, true}},
+      {"vote", "min_views", DM_REF(vote.minViews), {1, 1000000}},
+      {"vote", "depth_tol_abs_mm", DM_REF(vote.depthTolAbs), {0, 10000}},
+      {"vote", "depth_tol_rel", DM_REF(vote.depthTolRel), {0, 0.5}},
+      {"vote", "frame_batch", DM_REF(frameBatch), {1, 4096}},
+      {"vote", "cull_cell_mm", DM_REF(vote.cullCellMm), {0, 1e6}},
+      {"cluster", "eps_mm", DM_REF(cluster.eps), {0, 1e5}},
+      {"cluster", "min_pts", DM_REF(cluster.minPts), {1, 1000000}},
+      {"cluster", "pca_radius_mm", DM_REF(cluster.pcaRadius), {0, 1e5}},
+      {"cluster", "split_angle_deg", DM_REF(cluster.splitAngleDeg), {0, 90, true}},
+      {"cluster", "merge_angle_deg", DM_REF(cluster.mergeAngleDeg), {0, 90, true}},
+      {"cluster", "remerge_gap_mm", DM_REF(cluster.remergeGap), {0, 1e5}},
+      {"cluster", "min_piece", DM_REF(cluster.minPiece), {0, 1000000}},
+      {"quantify", "measure_views", DM_REF(measureViews), {1, 1000}},
+      {"quantify", "crack_interior_reflectance", DM_REF(crack.interiorReflectance), {0, 1, true}},
+      {"quantify", "gamma", DM_REF(crack.gamma), {0.1, 10}},
+      {"quantify", "spur_factor", DM_REF(crack.spurFactor), {0, 100}},
+      {"quantify", "grades", DM_REF(grades)},
+      {"quantify", "standards", DM_REF(standards)},
+      {"outputs", "ifc", DM_REF(ifc)},
+      {"outputs", "html", DM_REF(html)},
+      {"outputs", "map_pixels_per_metre", DM_REF(mapPixelsPerMetre), {1, 20000}},
+  };
+  return o;
+}
+
+#undef DM_REF
+
+std::string where(const Option& o) { return *o.section ? std::string(o.section) + "." + o.key : o.key; }
+
+std::string number(double v) {
+  std::ostringstream s;
+  s.precision(15);
+  s << v;
+  return s.str();
+}
+
+std::string rangeText(const Range& r, bool integer) {
+  return std::string(integer ? "an integer" : "a number") + (r.loOpen ? " > " : " from ") + number(r.lo) +
+         (std::isinf(r.hi) ? "" : (r.loOpen ? " and <= " : " to ") + number(r.hi));
+}
+
+// A number from the config: integers must be written as integers, and both must lie in the option's range.
+template <class T>
+T numberOf(const json& v, const Option& o, const std::string& source) {
+  constexpr bool integer = std::is_integral_v<T>;
+  const bool ok = integer ? v.is_number_integer() : v.is_number();
+  const double d = ok ? v.get<double>() : 0;
+  const bool inRange = ok && std::isfinite(d) && (o.range.loOpen ? d > o.range.lo : d >= o.range.lo) && d <= o.range.hi;
+  if (!inRange) throw io::formatError(source, where(o), "must be " + rangeText(o.range, integer) + " (got " + v.dump() + ")");
+  if constexpr (integer) return static_cast<T>(v.get<long long>());
+  return static_cast<T>(d);
+}
+
+void apply(const json& v, const Option& o, const std::string& source, RunConfig& c) {
+  auto wrongType = [&](const char* expected) { return io::formatError(source, where(o), std::string("must be ") + expected + " (got " + v.dump() + ")"); };
+  std::visit(
+      [&](auto* p) {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, bool>) {
+          if (!v.is_boolean()) throw wrongType("true or false");
+          *p = v.get<bool>();
+        } else if constexpr (std::is_arithmetic_v<T>) {
+          *p = numberOf<T>(v, o, source);
+        } else if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, fs::path>) {
+          if (!v.is_string()) throw wrongType("a string");
+          const std::string s = v.get<std::string>();
+          if (!o.choices.empty() && std::find(o.choices.begin(), o.choices.end(), s) == o.choices.end()) {
+            std::string list;
+            for (const auto& ch : o.choices) list += (list.empty() ? "" : ", ") + ch;
+            throw io::formatError(source, where(o), "must be one of " + list + " (got " + v.dump() + ")");
+          }
+          *p = s;
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+          if (!v.is_array() || !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_string(); }))
+            throw wrongType("a list of strings");
+          *p = v.get<std::vector<std::string>>();
+        } else {
+          if (!v.is_object() || !std::all_of(v.begin(), v.end(), [](const json& e) { return e.is_string(); }))
+            throw wrongType("a mapping of names to class names");
+          *p = v.get<std::map<std::string, std::string>>();
+        }
+      },
+      o.ref(c));
+}
+
+json valueOf(const Option& o, const RunConfig& c) {
+  RunConfig& m = const_cast<RunConfig&>(c);  // read only: the accessors are shared with apply()
+  return std::visit(
+      [](auto* p) -> json {
+        using T = std::remove_pointer_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, fs::path>) return p->string();
+        else return *p;
+      },
+      o.ref(m));
+}
+
+const Option* find(const std::string& section, const std::string& key) {
+  for (const auto& o : options())
+    if (section == o.section && key == o.key) return &o;
+  return nullptr;
+}
+
+bool isSection(const std::string& name) {
+  for (const auto& o : options())
+    if (name == o.section) return true;
+  return false;
 }
 
 }  // namespace
 
 void applyConfigJson(const json& j, const std::string& source, RunConfig& c) {
   if (!j.is_object()) throw io::formatError(source, "", "a config is a mapping of sections");
-  for (const auto& [k, v] : j.items())
-    if (k != "device" && k != "reconstruct" && k != "masks" && k != "vote" && k != "cluster" && k != "quantify" &&
-        k != "outputs" && k != "scale")
+  for (const auto& [k, v] : j.items()) {
+    if (const Option* o = find("", k)) {
+      apply(v, *o, source, c);
+      continue;
+    }
+    if (!isSection(k))
       throw io::formatError(source, k, "unknown section (device, reconstruct, scale, masks, vote, cluster, quantify, outputs)");
-  if (j.contains("device")) {
-    if (!j["device"].is_string()) throw io::formatError(source, "device", "must be auto, gpu, lavapipe, ref or an index");
-    c.device = j["device"].get<std::string>();
-  }
-  {
-    Reader r{sectionOf(j, "reconstruct", source), source, "reconstruct", {}};
-    r.get("poses", c.poses);
-    r.get("matcher", c.matcher);
-    r.positive("sequential_overlap", c.sequentialOverlap);
-    r.positive("sift_max_image_size", c.siftMaxImageSize);
-    r.get("colmap", c.colmap);
-    r.get("densify", c.densify);
-    r.positive("voxel_mm", c.densifyOptions.voxelMm);
-    r.get("pixel_step", c.densifyOptions.pixelStep);
-    r.get("min_samples", c.densifyOptions.minSamples);
-    r.get("max_depth_mm", c.densifyOptions.maxDepthMm);
-    r.finish();
-    if (c.poses != "auto" && c.poses != "known" && c.poses != "colmap")
-      throw io::formatError(source, "reconstruct.poses", "must be auto, known or colmap");
-    if (c.matcher != "sequential" && c.matcher != "exhaustive")
-      throw io::formatError(source, "reconstruct.matcher", "must be sequential or exhaustive");
-  }
-  {
-    Reader r{sectionOf(j, "scale", source), source, "scale", {}};
-    r.positive("mask_scale", c.maskScale);
-    r.finish();
-  }
-  {
-    Reader r{sectionOf(j, "masks", source), source, "masks", {}};
-    r.get("detector", c.detector);
-    r.get("min_confidence", c.minConfidence);
-    r.get("class_aliases", c.classAliases);
-    r.finish();
-    if (c.detector != "masks" && c.detector != "classical")
-      throw io::formatError(source, "masks.detector", "must be masks or classical");
-  }
-  {
-    Reader r{sectionOf(j, "vote", source), source, "vote", {}};
-    r.positive("tau1", c.vote.tau1);
-    r.positive("tau2", c.vote.tau2);
-    r.positive("min_views", c.vote.minViews);
-    r.get("depth_tol_abs_mm", c.vote.depthTolAbs);
-    r.get("depth_tol_rel", c.vote.depthTolRel);
-    r.positive("frame_batch", c.frameBatch);
-    r.finish();
-  }
-  {
-    Reader r{sectionOf(j, "cluster", source), source, "cluster", {}};
-    r.get("eps_mm", c.cluster.eps);
-    r.positive("min_pts", c.cluster.minPts);
-    r.get("pca_radius_mm", c.cluster.pcaRadius);
-    r.get("split_angle_deg", c.cluster.splitAngleDeg);
-    r.get("merge_angle_deg", c.cluster.mergeAngleDeg);
-    r.get("remerge_gap_mm", c.cluster.remergeGap);
-    r.get("min_piece", c.cluster.minPiece);
-    r.finish();
-  }
-  {
-    Reader r{sectionOf(j, "quantify", source), source, "quantify", {}};
-    r.positive("measure_views", c.measureViews);
-    r.positive("crack_interior_reflectance", c.crack.interiorReflectance);
-    r.positive("gamma", c.crack.gamma);
-    r.get("spur_factor", c.crack.spurFactor);
-    r.path("grades", c.grades);
-    r.get("standards", c.standards);
-    r.finish();
-  }
-  {
-    Reader r{sectionOf(j, "outputs", source), source, "outputs", {}};
-    r.get("ifc", c.ifc);
-    r.get("html", c.html);
-    r.positive("map_pixels_per_metre", c.mapPixelsPerMetre);
-    r.finish();
+    if (!v.is_object()) throw io::formatError(source, k, "must be a mapping of options");
+    for (const auto& [key, value] : v.items()) {
+      const Option* o = find(k, key);
+      if (!o) throw io::formatError(source, k + "." + key, "unknown key");
+      apply(value, *o, source, c);
+    }
   }
 }
 
@@ -186,47 +236,19 @@ void applyConfigFile(const fs::path& file, RunConfig& c) {
 }
 
 json RunConfig::toJson() const {
-  return {{"scene", scene.string()},
-          {"out", out.string()},
-          {"device", device},
-          {"sparse", sparse.string()},
-          {"resume", resume},
-          {"reconstruct",
-           {{"poses", poses},
-            {"matcher", matcher},
-            {"sequential_overlap", sequentialOverlap},
-            {"sift_max_image_size", siftMaxImageSize},
-            {"colmap", colmap},
-            {"densify", densify},
-            {"voxel_mm", densifyOptions.voxelMm},
-            {"pixel_step", densifyOptions.pixelStep},
-            {"min_samples", densifyOptions.minSamples},
-            {"max_depth_mm", densifyOptions.maxDepthMm}}},
-          {"scale", {{"mask_scale", maskScale}}},
-          {"masks", {{"detector", detector}, {"min_confidence", minConfidence}, {"class_aliases", classAliases}}},
-          {"vote",
-           {{"tau1", vote.tau1},
-            {"tau2", vote.tau2},
-            {"min_views", vote.minViews},
-            {"depth_tol_abs_mm", vote.depthTolAbs},
-            {"depth_tol_rel", vote.depthTolRel},
-            {"frame_batch", frameBatch}}},
-          {"cluster",
-           {{"eps_mm", cluster.eps},
-            {"min_pts", cluster.minPts},
-            {"pca_radius_mm", cluster.pcaRadius},
-            {"split_angle_deg", cluster.splitAngleDeg},
-            {"merge_angle_deg", cluster.mergeAngleDeg},
-            {"remerge_gap_mm", cluster.remergeGap},
-            {"min_piece", cluster.minPiece}}},
-          {"quantify",
-           {{"measure_views", measureViews},
-            {"crack_interior_reflectance", crack.interiorReflectance},
-            {"gamma", crack.gamma},
-            {"spur_factor", crack.spurFactor},
-            {"grades", grades.string()},
-            {"standards", standards}}},
-          {"outputs", {{"ifc", ifc}, {"html", html}, {"map_pixels_per_metre", mapPixelsPerMetre}}}};
+  json j = {{"scene", scene.string()}, {"out", out.string()}, {"sparse", sparse.string()}, {"resume", resume}};
+  for (const auto& o : options()) {
+    if (*o.section) j[o.section][o.key] = valueOf(o, *this);
+    else j[o.key] = valueOf(o, *this);
+  }
+  return j;
+}
+
+void RunConfig::check() const {
+  // Values set in code rather than read from a file get the same range checks.
+  const json j = toJson();
+  RunConfig scratch;
+  for (const auto& o : options()) apply(*o.section ? j[o.section][o.key] : j[o.key], o, "options", scratch);
 }
 
 }  // namespace dm::run

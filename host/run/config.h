@@ -1,5 +1,7 @@
 // Every option of `defectmap run`, with its default, from a config file (YAML or JSON; README: "Config") and
-// the command line. Unknown keys are errors, so a misspelt option never silently does nothing.
+// the command line. Unknown keys are errors, so a misspelt option never silently does nothing; numbers are
+// range-checked (integers must be integers), so a value is never wrapped, truncated or taken out of range.
+// config.cpp lists every option once, for reading, for run.json and for the checks.
 #pragma once
 #include <filesystem>
 #include <map>
@@ -56,6 +58,9 @@ struct RunConfig {
   int mapPixelsPerMetre = 400;  // inspection map resolution (PNG)
 
   nlohmann::json toJson() const;
+  // Every option in its range (the config file's rules, for options set in code); throws io::FormatError
+  // naming the option.
+  void check() const;
 };
 
 // Applies a config file (YAML or JSON, by extension; both are parsed as YAML, JSON being a subset) onto `c`.

@@ -6,11 +6,35 @@
 #include <opencv2/imgproc.hpp>
 
 #include "quantify/area.h"
-#include "report/inspection_map.h"
+#include "core/classes.h"
 
 namespace dm::run {
 
-ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quantify::InstancePoints& instance, int owner,
+namespace {
+
+// The representative image: a crop with the region's outline and the figure.
+std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& region, int cls, const std::string& label) {
+  const int pad = 40;
+  cv::Rect box = region.box;
+  box.x -= pad, box.y -= pad, box.width += 2 * pad, box.height += 2 * pad;
+  box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
+  cv::Mat c = bgr(box).clone();
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(region.mask(box).clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  const auto col = classColour(cls);
+  cv::drawContours(c, contours, -1, cv::Scalar(col[2], col[1], col[0]), 1, cv::LINE_AA);
+  const double s = std::min(1.0, 320.0 / std::max(c.cols, c.rows));
+  if (s < 1) cv::resize(c, c, cv::Size(), s, s, cv::INTER_AREA);
+  cv::putText(c, label, {4, c.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+  cv::putText(c, label, {4, c.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  std::vector<unsigned char> jpeg;
+  cv::imencode(".jpg", c, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
+  return jpeg;
+}
+
+}  // namespace
+
+ViewResult measureInView(Backend& backend, const quantify::InstancePoints& instance, int owner,
                          const quantify::ViewHits& h, const ViewImage& v, double voxelMm,
                          const quantify::CrackOptions& crackOptions, bool makeCrop) {
   ViewResult out;
@@ -18,9 +42,10 @@ ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quanti
   const cv::Mat& bgr = *v.bgr;
   const auto& al = *v.aligned;
   // Cracks: also within three point spacings of their points, in pixels at their distance.
-  const int nearPx = instance.cls != 0 ? 0
+  const int nearPx = !isLineClass(instance.cls) ? 0
                                        : std::max(4, static_cast<int>(std::ceil(3 * voxelMm * cam.fx / std::max(1.0, h.distanceMm))));
-  const auto region = quantify::regionOf(instance, cam, v.pose, *v.mask, 0.05, v.owners, owner, nearPx);
+  const auto region = quantify::regionOf(instance, cam, v.pose, *v.mask, 0.05, v.owners, owner, nearPx,
+                                          v.components ? *v.components : cv::Mat());
   if (region.pixels == 0) return out;
   quantify::MeasuredView mv;
   mv.frame = v.frame;
@@ -34,37 +59,19 @@ ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quanti
                  region.box.y + region.box.height >= cam.height - 1;
   std::string label;
   char b[96];
-  if (instance.cls == 0) {
+  if (isLineClass(instance.cls)) {
     const auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions, v.rays);
     mv.values = quantify::crackValues(m);
     mv.belowResolution = m.belowResolution;
     mv.resolutionLimitMm = m.resolutionLimitMm;
     std::snprintf(b, sizeof b, "L %.0f mm, w %.2f mm", m.length.value, m.meanWidth.value);
   } else {
-    std::unique_lock lock(gpuLock, std::defer_lock);
-    if (ctx) lock.lock();
-    const auto m = quantify::measureArea(ctx, region.mask, cam, al.depth, al.sx, al.sy, al.area);
-    if (ctx) lock.unlock();
+    const auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
     mv.values = quantify::areaValues(m);
     std::snprintf(b, sizeof b, "A %.0f mm2", m.area.value);
   }
   label = b;
-  if (makeCrop) {  // the representative image: a crop with the outline and the figure
-    const int pad = 40;
-    cv::Rect box = region.box;
-    box.x -= pad, box.y -= pad, box.width += 2 * pad, box.height += 2 * pad;
-    box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
-    cv::Mat crop = bgr(box).clone();
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(region.mask(box).clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    const auto col = report::classColour(instance.cls);
-    cv::drawContours(crop, contours, -1, cv::Scalar(col[2], col[1], col[0]), 1, cv::LINE_AA);
-    const double s = std::min(1.0, 320.0 / std::max(crop.cols, crop.rows));
-    if (s < 1) cv::resize(crop, crop, cv::Size(), s, s, cv::INTER_AREA);
-    cv::putText(crop, label, {4, crop.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-    cv::putText(crop, label, {4, crop.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    cv::imencode(".jpg", crop, out.crop, {cv::IMWRITE_JPEG_QUALITY, 85});
-  }
+  if (makeCrop) out.crop = crop(bgr, region, instance.cls, label);
   out.view = std::move(mv);
   return out;
 }

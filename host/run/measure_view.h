@@ -1,7 +1,6 @@
 // The quantify stage's unit of work: one defect measured in one view (its region there, the crack or area
 // measurement, and for the representative view the report's crop with the outline and figure drawn).
 #pragma once
-#include <mutex>
 #include <optional>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -13,8 +12,8 @@
 #include "quantify/views.h"
 #include "scale/align.h"
 
-namespace dm::engine {
-class Context;
+namespace dm {
+class Backend;
 }
 
 namespace dm::run {
@@ -28,7 +27,9 @@ struct ViewImage {
   geom::Camera camera;
   geom::Pose pose;
   std::span<const iface::vec2> rays;  // the camera's per-pixel rays
-  const cv::Mat* owners = nullptr;    // quantify::ownership of the instances measured in this view
+  const cv::Mat* owners = nullptr;    // quantify::ownership of the instances of the class measured in this view
+                                      // (null when the instance is the only one)
+  const cv::Mat* components = nullptr;  // quantify::classComponents of the instance's class here
 };
 
 struct ViewResult {
@@ -36,9 +37,9 @@ struct ViewResult {
   std::vector<unsigned char> crop;              // JPEG, when asked for
 };
 
-// `gpuLock` serializes the kernel calls when several threads measure at once (one Vulkan queue).
-// `owner`: the instance's index in the view's ownership map; `voxelMm`: the point spacing.
-ViewResult measureInView(engine::Context* ctx, std::mutex& gpuLock, const quantify::InstancePoints& instance, int owner,
+// `owner`: the instance's index in the view's ownership map; `voxelMm`: the point spacing. Several threads may
+// measure at once (the backend serializes its kernels).
+ViewResult measureInView(Backend& backend, const quantify::InstancePoints& instance, int owner,
                          const quantify::ViewHits& hits, const ViewImage& view, double voxelMm,
                          const quantify::CrackOptions& crackOptions, bool makeCrop);
 

@@ -1,29 +1,16 @@
-// `defectmap run`: the stages of DESIGN.md in order (dataset, reconstruct, scale maps + densify, masks +
-// vote, cluster, quantify, outputs), streaming frames, each stage timed, the expensive stage results kept in
-// OUT/stages/ for --resume, every output written atomically.
+// `defectmap run`: the stages of DESIGN.md in order, each a function in its own file that takes the earlier
+// stages' typed results and returns its own: dataset (dataset_stage.h), frames (frames_stage.h), reconstruct,
+// densify, vote, cluster, quantify, outputs. Each is timed; frames, reconstruct, densify and vote keep their
+// results in OUT/stages/ for --resume under keys of what they read; run.json comes last.
 #pragma once
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "config.h"
-#include "quantify/defect_record.h"
+#include "run_summary.h"
 
 namespace dm::run {
-
-struct StageTime {
-  std::string name;
-  double seconds = 0;
-  bool resumed = false;
-};
-
-struct RunSummary {
-  std::filesystem::path out;
-  std::vector<StageTime> stages;
-  std::size_t defects = 0, points = 0, defectPoints = 0;
-  int framesUsed = 0;
-  std::string device;
-};
 
 RunSummary runPipeline(const RunConfig& config);
 

@@ -16,11 +16,13 @@ Progress::Progress(std::string stage, std::size_t total, bool quiet)
       start_(std::chrono::steady_clock::now()) {}
 
 void Progress::tick(std::size_t n) {
+  std::lock_guard lock(mutex_);
   count_ += n;
   draw();
 }
 
 void Progress::set(std::size_t done, std::size_t total) {
+  std::lock_guard lock(mutex_);
   total_ = total;
   count_ = std::min(done, total);
   draw();

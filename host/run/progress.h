@@ -1,6 +1,8 @@
 // Progress of a stage: a bar with counts and ETA on a terminal, plain lines (every quarter) otherwise.
+// tick() and set() may be called from several threads.
 #pragma once
 #include <chrono>
+#include <mutex>
 #include <string>
 
 namespace dm::run {
@@ -19,6 +21,7 @@ class Progress {
   bool tty_, quiet_, finished_ = false;
   int lastQuarter_ = 0;
   std::chrono::steady_clock::time_point start_, lastDraw_;
+  std::mutex mutex_;
   void draw();
 };
 

@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <xxhash.h>
 
 #include "io/atomic_write.h"
 
@@ -37,9 +38,28 @@ std::optional<BlobReader> BlobReader::open(const std::filesystem::path& path, co
   return r;
 }
 
-std::string hashKey(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+std::string hashBytes(const void* data, std::size_t bytes) {
+  char b[20];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(XXH3_64bits(data, bytes)));
+  return b;
+}
+
+std::string hashKey(const std::string& text) { return hashBytes(text.data(), text.size()); }
+
+std::string hashFile(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(file.string() + ": cannot be opened");
+  XXH3_state_t* state = XXH3_createState();
+  XXH3_64bits_reset(state);
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    XXH3_64bits_update(state, buf.data(), static_cast<std::size_t>(in.gcount()));
+  }
+  const bool failed = in.bad();
+  const auto h = XXH3_64bits_digest(state);
+  XXH3_freeState(state);
+  if (failed) throw std::runtime_error(file.string() + ": read error");
   char b[20];
   std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
   return b;

@@ -51,7 +51,11 @@ class BlobReader {
   std::size_t pos_ = 0;
 };
 
-// FNV-1a of a text, as 16 hex digits.
+// XXH3-64 of a text, as 16 hex digits: the key of a stage result is the hash of a text that names everything
+// it was computed from (the content hashes of the files read, the options used, the earlier stages' keys).
 std::string hashKey(const std::string& text);
+// XXH3-64 of a file's bytes, as 16 hex digits; throws std::runtime_error naming the file when it cannot be read.
+std::string hashFile(const std::filesystem::path& file);
+std::string hashBytes(const void* data, std::size_t bytes);
 
 }  // namespace dm::run

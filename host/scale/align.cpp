@@ -3,12 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "engine/buffer.h"
-#include "engine/context.h"
-#include "engine/kernels/depth_warp.h"
-#include "engine/kernels/scale_map.h"
-#include "kernels-ref/depth_warp.h"
-#include "kernels-ref/scale_map.h"
 
 namespace dm::scale {
 
@@ -17,6 +11,7 @@ using iface::vec4;
 
 std::vector<vec2> rayMap(const geom::Camera& cam) {
   std::vector<vec2> out(static_cast<std::size_t>(cam.width) * cam.height);
+#pragma omp parallel for schedule(static)
   for (int v = 0; v < cam.height; ++v)
     for (int u = 0; u < cam.width; ++u) {
       const auto r = cam.unproject(Eigen::Vector2d(u, v));
@@ -49,16 +44,39 @@ iface::DepthProjectParams projectParams(const geom::Camera& d, const geom::Camer
   return p;
 }
 
-Aligner::Aligner(engine::Context* ctx, const geom::Camera& depth, const geom::Camera& rgb, const geom::Pose& depthToRgb,
-                 double depthScaleMm, const AlignOptions& o)
-    : ctx_(ctx), depthCam_(depth), out_(rgb.scaled(o.outScale)), options_(o) {
-  if (options_.edgeRel <= 0)
-    options_.edgeRel = static_cast<float>(std::sqrt(2.0) * std::tan(80.0 * M_PI / 180) / depth.fx);
+AlignedFrame withScales(int width, int height, DepthAndArea maps, float fx, float fy, std::span<const vec2> rays) {
+  const std::size_t n = static_cast<std::size_t>(width) * height;
+  if (maps.depth.size() != n || maps.area.size() != n || rays.size() != n)
+    throw std::invalid_argument("align: maps of " + std::to_string(maps.depth.size()) + " pixels for a " +
+                                std::to_string(width) + "x" + std::to_string(height) + " image");
+  AlignedFrame f;
+  f.width = width;
+  f.height = height;
+  f.sx.assign(n, NAN);
+  f.sy.assign(n, NAN);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = maps.depth[i];
+    if (!(d > 0.0f) || std::isnan(rays[i].x)) continue;
+    f.sx[i] = d / fx;
+    f.sy[i] = d / fy;
+  }
+  f.depth = std::move(maps.depth);
+  f.area = std::move(maps.area);
+  return f;
+}
+
+Aligner::Aligner(Backend& backend, const geom::Camera& depth, const geom::Camera& rgb, const geom::Pose& depthToRgb,
+                 double depthScaleMm, const AlignOptions& options)
+    : depthCam_(depth), out_(rgb.scaled(options.outScale)) {
+  AlignOptions o = options;
+  if (o.edgeRel <= 0) o.edgeRel = static_cast<float>(std::sqrt(2.0) * std::tan(80.0 * M_PI / 180) / depth.fx);
   depth.check("depth camera");
   rgb.check("RGB camera");
   if (!(o.outScale > 0 && o.outScale <= 1)) throw std::invalid_argument("align: output scale must be in (0, 1]");
   if (!(depthScaleMm > 0)) throw std::invalid_argument("align: depth scale must be > 0 mm per unit");
-  project_ = projectParams(depth, out_, depthToRgb, depthScaleMm);
+  params_.project = projectParams(depth, out_, depthToRgb, depthScaleMm);
+  params_.edgeAbsMm = o.edgeAbsMm;
+  params_.edgeRel = o.edgeRel;
   // Difference baseline: four depth pixels, in output pixels. Over one, the depth noise of a ToF sensor tilts
   // the normals by ~10 degrees at random, and 1/cos inflates the area by ~2 % (measured at 600 mm with the
   // Femto Bolt-like noise); the bias falls with the square of the baseline.
@@ -67,59 +85,32 @@ Aligner::Aligner(engine::Context* ctx, const geom::Camera& depth, const geom::Ca
       o.areaStep > 0 ? o.areaStep : static_cast<std::uint32_t>(std::max(1.0, std::round(4 * depthPx)));
   // A neighbour `step` pixels away on a surface at the steepest accepted incidence differs in depth in
   // proportion to the baseline: the relative edge margin grows with it.
-  const float scaleEdgeRel = options_.edgeRel * static_cast<float>(std::max(1.0, step / depthPx));
-  scale_ = {static_cast<std::uint32_t>(out_.width),
-            static_cast<std::uint32_t>(out_.height),
-            static_cast<float>(out_.fx),
-            static_cast<float>(out_.fy),
-            options_.edgeAbsMm,
-            scaleEdgeRel,
-            0,
-            step};
+  const float scaleEdgeRel = o.edgeRel * static_cast<float>(std::max(1.0, step / depthPx));
+  params_.scale = {static_cast<std::uint32_t>(out_.width),
+                   static_cast<std::uint32_t>(out_.height),
+                   static_cast<float>(out_.fx),
+                   static_cast<float>(out_.fy),
+                   o.edgeAbsMm,
+                   scaleEdgeRel,
+                   0,
+                   step};
   depthRays_ = rayMap(depth);
   outRays_ = rayMap(out_);
-  if (ctx_) {
-    depthRaysGpu_ = std::make_unique<engine::Buffer>(engine::deviceBufferFrom<vec2>(*ctx_, depthRays_, "depth-rays"));
-    outRaysGpu_ = std::make_unique<engine::Buffer>(engine::deviceBufferFrom<vec2>(*ctx_, outRays_, "rgb-rays"));
-    warp_ = std::make_unique<engine::DepthWarp>(*ctx_);
-    map_ = std::make_unique<engine::ScaleMap>(*ctx_);
-  }
+  kernel_ = backend.align(params_, depthRays_, outRays_);
 }
 
-Aligner::~Aligner() = default;
-
-AlignedFrame Aligner::align(std::span<const std::uint16_t> depth) {
+DepthAndArea Aligner::alignMaps(std::span<const std::uint16_t> depth) {
   if (depth.size() != depthRays_.size())
     throw std::invalid_argument("align: depth image has " + std::to_string(depth.size()) +
                                 " pixels, the depth camera " + std::to_string(depthCam_.width) + "x" +
                                 std::to_string(depthCam_.height));
-  AlignedFrame f;
-  f.width = out_.width;
-  f.height = out_.height;
-  const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
-  if (!ctx_) {
-    const auto verts = ref::depthProject(project_, depth, depthRays_);
-    auto r = ref::depthRaster({project_.depth_width, project_.depth_height, project_.out_width, project_.out_height,
-                               options_.edgeAbsMm, options_.edgeRel, 0, 0},
-                              verts);
-    auto m = ref::scaleMap(scale_, r.depth, outRays_);
-    f.depth = std::move(r.depth);
-    f.sx = std::move(m.sx);
-    f.sy = std::move(m.sy);
-    f.area = std::move(m.area);
-    return f;
-  }
-  warp_->run(depth, *depthRaysGpu_, project_, options_.edgeAbsMm, options_.edgeRel);
-  map_->run(warp_->alignedDepth(), *outRaysGpu_, scale_);
-  f.depth.resize(n);
-  f.sx.resize(n);
-  f.sy.resize(n);
-  f.area.resize(n);
-  engine::download(*ctx_, warp_->alignedDepth(), f.depth.data(), n * 4);
-  engine::download(*ctx_, map_->sx(), f.sx.data(), n * 4);
-  engine::download(*ctx_, map_->sy(), f.sy.data(), n * 4);
-  engine::download(*ctx_, map_->area(), f.area.data(), n * 4);
-  return f;
+  return kernel_->run(depth);
 }
+
+AlignedFrame Aligner::withScales(DepthAndArea maps) const {
+  return scale::withScales(out_.width, out_.height, std::move(maps), params_.scale.fx, params_.scale.fy, outRays_);
+}
+
+AlignedFrame Aligner::align(std::span<const std::uint16_t> depth) { return withScales(alignMaps(depth)); }
 
 }  // namespace dm::scale

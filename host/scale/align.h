@@ -1,6 +1,6 @@
-// The scale-map stage for one camera rig (paper 000 §2.3): each frame's depth image aligned to the RGB
-// image (depth_warp) and turned into per-pixel scale and footprint-area maps (scale_map), on the GPU or on
-// the reference kernels (ctx == nullptr: no Vulkan at all). Ray maps are computed once per rig.
+// Scale maps for one camera rig (paper 000 §2.3): each frame's depth image aligned to the RGB image
+// (depth_warp) and turned into per-pixel scale and footprint-area maps (scale_map), on the run's backend (the
+// device or the reference kernels). Ray maps are computed once per rig.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -12,12 +12,7 @@
 #include "iface/depth_warp.h"
 #include "iface/scale_map.h"
 
-namespace dm::engine {
-class Context;
-class Buffer;
-class DepthWarp;
-class ScaleMap;
-}  // namespace dm::engine
+#include "core/backend.h"
 
 namespace dm::scale {
 
@@ -40,28 +35,31 @@ struct AlignedFrame {
   std::vector<float> sx, sy, area;  // mm/px, mm/px, mm²; NaN = invalid
 };
 
+// sx = d / fx and sy = d / fy where the depth is valid and the pixel has a ray (NaN elsewhere): exactly what
+// scale_map writes (one float division), so the maps need not be stored or moved.
+AlignedFrame withScales(int width, int height, DepthAndArea maps, float fx, float fy, std::span<const iface::vec2> rays);
+
 class Aligner {
  public:
-  Aligner(engine::Context* ctx, const geom::Camera& depth, const geom::Camera& rgb, const geom::Pose& depthToRgb,
+  Aligner(Backend& backend, const geom::Camera& depth, const geom::Camera& rgb, const geom::Pose& depthToRgb,
           double depthScaleMm, const AlignOptions& options = {});
-  ~Aligner();
   Aligner(const Aligner&) = delete;
   Aligner& operator=(const Aligner&) = delete;
 
+  // Aligned depth and the footprint area only (what a frame product keeps).
+  DepthAndArea alignMaps(std::span<const std::uint16_t> depth);
+  // All four maps.
   AlignedFrame align(std::span<const std::uint16_t> depth);
+  AlignedFrame withScales(DepthAndArea maps) const;
   const geom::Camera& outputCamera() const { return out_; }
-  bool onGpu() const { return ctx_ != nullptr; }
+  std::span<const iface::vec2> outputRays() const { return outRays_; }  // the RGB camera's per-pixel rays
+  const AlignParams& params() const { return params_; }
 
  private:
-  engine::Context* ctx_;
   geom::Camera depthCam_, out_;
-  AlignOptions options_;
-  iface::DepthProjectParams project_;
-  iface::ScaleMapParams scale_;
+  AlignParams params_;
   std::vector<iface::vec2> depthRays_, outRays_;
-  std::unique_ptr<engine::Buffer> depthRaysGpu_, outRaysGpu_;
-  std::unique_ptr<engine::DepthWarp> warp_;
-  std::unique_ptr<engine::ScaleMap> map_;
+  std::unique_ptr<AlignKernel> kernel_;
 };
 
 }  // namespace dm::scale

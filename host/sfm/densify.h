@@ -22,6 +22,8 @@ struct DensifyOptions {
   int pixelStep = 0;           // sample every n-th pixel in x and y; 0: so samples are ~voxelMm/2 apart at the median depth
   int minSamples = 2;          // voxels with fewer samples are dropped (isolated noise)
   double maxDepthMm = 0;       // 0: no limit
+  // Throws std::invalid_argument naming the option (config names) when a value is out of range.
+  void check() const;
 };
 
 struct DenseCloud {
@@ -40,13 +42,16 @@ class VoxelFusion {
   std::size_t voxels() const { return cells_.size(); }
 
  private:
+  const std::vector<Eigen::Vector3d>& raysOf(const geom::Camera& camera);
   struct Cell {
     double x = 0, y = 0, z = 0;
-    std::uint64_t r = 0, g = 0, b = 0;
-    std::uint32_t n = 0;
+    std::uint32_t r = 0, g = 0, b = 0, n = 0;  // colour sums: exact up to 16 million samples per voxel
   };
   DensifyOptions options_;
-  std::unordered_map<std::uint64_t, Cell> cells_;
+  std::unordered_map<std::uint64_t, Cell> cells_;  // nodes do not move when it grows
+  // Undistorted rays of the last camera seen (unit depth; NaN x where undistortion fails), made once.
+  geom::Camera rayCamera_;
+  std::vector<Eigen::Vector3d> rays_;
 };
 
 }  // namespace dm::sfm

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/classes.h"
+
 #include "scene.h"
 
 namespace dm::synth {
@@ -29,7 +31,7 @@ struct Defect {
   double maxWidth = 0;   // crack: max width (mm)
   double area = 0;       // mm²: polygon area, or crack ∫ width ds
 
-  bool isCrack() const { return cls == 0; }
+  bool isCrack() const { return isLineClass(cls); }
   // Crack: distance from q to the polyline minus the local half width (< 0 inside). Area: signed distance
   // approximation (< 0 inside). Used for rendering coverage.
   bool contains(const Eigen::Vector2d& q) const;

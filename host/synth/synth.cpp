@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "classes.h"
+#include "core/classes.h"
 #include "io/colmap_model.h"
 #include "render.h"
 

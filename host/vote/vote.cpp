@@ -1,16 +1,27 @@
 #include "vote.h"
 
-#include <memory>
+#include "core/classes.h"
+
+#include <cmath>
 #include <stdexcept>
 #include <string>
-
-#include "engine/context.h"
-#include "engine/kernels/project_vote.h"
-#include "kernels-ref/project_vote.h"
 
 namespace dm::vote {
 
 using iface::ViewRecord;
+static_assert(iface::PV_CLASSES == kClassCount, "project_vote counts one hit per class of the class table");
+
+void VoteOptions::check() const {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("vote." + what); };
+  if (!(depthTolAbs >= 0) || !std::isfinite(depthTolAbs)) fail("depth_tol_abs_mm must be >= 0 mm");
+  if (!(depthTolRel >= 0) || !(depthTolRel < 1)) fail("depth_tol_rel must be in [0, 1)");
+  if (!(tau1 > 0 && tau1 <= 1)) fail("tau1 must be in (0, 1]");
+  if (!(tau2 > 0 && tau2 <= 1)) fail("tau2 must be in (0, 1]");
+  if (minViews < 1) fail("min_views must be >= 1");
+  if (batchBytes < 1) fail("batch bytes must be > 0");
+  if (!(cullCellMm >= 0) || !std::isfinite(cullCellMm)) fail("cull_cell_mm must be >= 0 (0: automatic)");
+  if (taskPoints < 1) fail("task_points must be >= 1");
+}
 
 Batch pack(std::span<const View> views, const VoteOptions& o) {
   Batch b;
@@ -44,6 +55,10 @@ Batch pack(std::span<const View> views, const VoteOptions& o) {
     r.tol_abs = o.depthTolAbs;
     r.tol_rel = o.depthTolRel;
     r.global_index = v.globalIndex;
+    // Rounded down, so the kernel never accepts a radius the culling (in double) excluded.
+    const double r2 = c.maxRadius2();
+    r.r2_max = static_cast<float>(r2);
+    if (double(r.r2_max) > r2) r.r2_max = std::nextafter(r.r2_max, 0.0f);
     b.records.push_back(r);
     const std::size_t words = (v.mask.size() + 1) / 2;
     const std::size_t first = b.maskWords.size();
@@ -57,27 +72,42 @@ Batch pack(std::span<const View> views, const VoteOptions& o) {
   return b;
 }
 
-std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::vec4> points,
-                                   std::span<const std::uint32_t> offsetsIn, std::span<const std::uint32_t> trackViews,
-                                   std::span<const View> views, const VoteOptions& o) {
-  std::vector<std::uint32_t> noTracks;
-  if (offsetsIn.empty()) noTracks.assign(points.size() + 1, 0);
-  const std::span<const std::uint32_t> offsets =
-      offsetsIn.empty() ? std::span<const std::uint32_t>(noTracks) : offsetsIn;
-  if (offsets.size() != points.size() + 1)
+namespace {
+
+std::vector<iface::vec4> sortedPoints(std::span<const iface::vec4> points, const PointGrid& g) {
+  std::vector<iface::vec4> out(points.size());
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = points[g.order()[k]];
+  return out;
+}
+
+}  // namespace
+
+Voter::Voter(Backend& backend, std::span<const iface::vec4> points, std::span<const std::uint32_t> offsets,
+             std::span<const std::uint32_t> trackViews, const VoteOptions& o)
+    : backend_(backend), options_(o), grid_(points, o.cullCellMm) {
+  o.check();
+  if (!offsets.empty() && offsets.size() != points.size() + 1)
     throw std::invalid_argument("vote: track offsets must have one entry more than points");
-  const std::uint32_t dummyTrack = 0;
-  const std::span<const std::uint32_t> tracks =
-      trackViews.empty() ? std::span<const std::uint32_t>(&dummyTrack, 1) : trackViews;
-  std::vector<std::uint32_t> counts(points.size() * iface::PV_COUNTS, 0);
-  std::unique_ptr<engine::ProjectVote> gpu;
-  if (ctx) {
-    gpu = std::make_unique<engine::ProjectVote>(*ctx);
-    gpu->setPoints(points, offsets, tracks);
+  const std::vector<iface::vec4> sorted = sortedPoints(points, grid_);
+  std::vector<std::uint32_t> sOffsets, sTracks;
+  if (!offsets.empty() && offsets.back() > 0) {  // the tracks in the sorted order
+    if (offsets.back() > trackViews.size()) throw std::invalid_argument("vote: track offsets overrun the track views");
+    tracked_ = true;
+    sOffsets.push_back(0);
+    for (std::uint32_t i : grid_.order()) {
+      sTracks.insert(sTracks.end(), trackViews.begin() + offsets[i], trackViews.begin() + offsets[i + 1]);
+      sOffsets.push_back(static_cast<std::uint32_t>(sTracks.size()));
+    }
   }
+  kernel_ = backend.vote(sorted, sOffsets, sTracks);
+  stats_.cells = grid_.cells();
+  stats_.cellMm = grid_.cellMm();
+}
+
+void Voter::add(std::span<const View> views) {
   // A batch's masks and its depths each go into one storage binding: at most the budget and the device's range.
-  const std::uint64_t range = ctx ? ctx->limits().maxStorageBufferRange : UINT64_MAX;
-  const std::uint64_t cap = std::min<std::uint64_t>(o.batchBytes, range);
+  const std::uint64_t range = backend_.maxBindingBytes();
+  const std::uint64_t cap = std::min<std::uint64_t>(options_.batchBytes, range);
   for (std::size_t first = 0; first < views.size();) {
     std::uint64_t maskBytes = 0, depthBytes = 0;
     std::size_t last = first;
@@ -93,22 +123,56 @@ std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::
       depthBytes += d;
       ++last;
     }
-    const Batch b = pack(views.subspan(first, last - first), o);
-    if (gpu)
-      gpu->addBatch(b.records, b.maskWords, b.depths);
-    else
-      ref::projectVote(points, offsets, tracks, b.records, b.maskWords, b.depths, counts);
+    addBatch(views.subspan(first, last - first));
     first = last;
   }
-  if (gpu) counts = gpu->counts();
-  std::vector<PointVotes> out(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const std::uint32_t* c = &counts[i * iface::PV_COUNTS];
-    out[i].observations = c[0];
-    out[i].anyDefect = c[1];
-    for (std::uint32_t k = 0; k < iface::PV_CLASSES; ++k) out[i].perClass[k] = c[2 + k];
+}
+
+void Voter::addBatch(std::span<const View> views) {
+  const Batch b = pack(views, options_);
+  std::vector<iface::VoteTask> tasks;
+  const std::uint32_t n = static_cast<std::uint32_t>(grid_.order().size());
+  for (std::uint32_t k = 0; k < views.size(); ++k) {
+    const View& v = views[k];
+    if (!options_.cull) {
+      for (std::uint32_t a = 0; a < n; a += options_.taskPoints)
+        tasks.push_back({k, a, std::min(options_.taskPoints, n - a), 0});
+      stats_.viewSamples += n;
+      continue;
+    }
+    std::optional<DepthTest> dt;
+    if (!tracked_ && v.depthWidth > 0) {
+      const auto range = depthRange(v.depth);
+      if (!range) continue;  // no depth anywhere: no untracked point passes the depth test
+      dt = DepthTest{range->first, range->second, options_.depthTolAbs, options_.depthTolRel};
+    }
+    stats_.viewSamples += grid_.cull(viewFrustum(v.camera, v.pose, v.camera.maxRadius2(), dt), k, options_.taskPoints, tasks);
+  }
+  kernel_->add(b.records, b.maskWords, b.depths, tasks);
+  stats_.views += views.size();
+  ++stats_.batches;
+  stats_.kernelSeconds = kernel_->kernelSeconds();
+}
+
+std::vector<PointVotes> Voter::counts() {
+  const std::vector<std::uint32_t> counts = kernel_->counts();
+  std::vector<PointVotes> out(grid_.order().size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const std::uint32_t* c = &counts[k * iface::PV_COUNTS];
+    PointVotes& p = out[grid_.order()[k]];
+    p.observations = c[0];
+    p.anyDefect = c[1];
+    for (std::uint32_t q = 0; q < iface::PV_CLASSES; ++q) p.perClass[q] = c[2 + q];
   }
   return out;
+}
+
+std::vector<PointVotes> countVotes(Backend& backend, std::span<const iface::vec4> points,
+                                   std::span<const std::uint32_t> trackOffsets, std::span<const std::uint32_t> trackViews,
+                                   std::span<const View> views, const VoteOptions& options) {
+  Voter voter(backend, points, trackOffsets, trackViews, options);
+  voter.add(views);
+  return voter.counts();
 }
 
 Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2, std::uint32_t minObservations) {

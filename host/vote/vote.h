@@ -1,20 +1,20 @@
-// Multi-view voting (paper 000 §2.4): views packed into project_vote batches, the kernel's counts (GPU or
-// reference), and the two stages: a point is a defect point when v_d = any-defect hits / |J| >= tau1, and gets
-// class c when v_c = class-c hits / |J| >= tau2 (the largest such ratio, ties to the lower class); a defect
-// point with no class reaching tau2 is dropped as inconsistently classified.
+// Multi-view voting (paper 000 §2.4): views packed into project_vote batches, each view's work culled to the
+// cells of points its frustum meets (cull.h), the kernel's counts kept on the run's backend, and the two
+// stages: a point is a defect point when v_d = any-defect hits / |J| >= tau1, and gets class c when
+// v_c = class-c hits / |J| >= tau2 (the largest such ratio, ties to the lower class); a defect point with no
+// class reaching tau2 is dropped as inconsistently classified.
 #pragma once
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
+#include "core/backend.h"
+#include "cull.h"
 #include "geom/camera.h"
 #include "geom/pose.h"
 #include "iface/project_vote.h"
-
-namespace dm::engine {
-class Context;
-}
 
 namespace dm::vote {
 
@@ -35,6 +35,11 @@ struct VoteOptions {
   std::uint32_t minViews = 3;  // the pipeline's floor on |J| (twoStage's minObservations)
   std::uint64_t batchBytes = 256ull << 20;  // masks (and, separately, depths) per batch at most; also capped by
                                             // the device's storage-buffer range
+  double cullCellMm = 0;       // culling grid cell (mm); 0: about 1024 points per occupied cell
+  std::uint32_t taskPoints = 512;  // points per kernel task (one work group's run)
+  bool cull = true;            // false: every view tests every point (the unculled reference of the tests)
+  // Throws std::invalid_argument naming the option (config names) when a value is out of range.
+  void check() const;
 };
 
 struct Batch {
@@ -50,9 +55,38 @@ struct PointVotes {
   std::array<std::uint32_t, iface::PV_CLASSES> perClass{};
 };
 
-// Runs the kernel over all views in batches under options.batchBytes; ctx == nullptr runs the reference.
-// Tracks: CSR offsets (points + 1) and ascending global view indices; empty offsets: no point is tracked.
-std::vector<PointVotes> countVotes(engine::Context* ctx, std::span<const iface::vec4> points,
+struct VoteStats {
+  std::uint64_t views = 0, batches = 0;
+  std::uint64_t viewSamples = 0;  // (point, view) pairs the kernel tested after culling
+  double kernelSeconds = 0;       // device time (timestamps), 0 on the reference
+  std::size_t cells = 0;
+  double cellMm = 0;
+};
+
+// One voting pass over a point set: points (and tracks) go to the backend once, sorted into the culling grid;
+// views are added in any number of calls (each split into batches that fit the bindings); the counts are read
+// back once, in the points' own order.
+class Voter {
+ public:
+  // Tracks: CSR offsets (points + 1) and ascending global view indices; empty offsets: no point is tracked.
+  Voter(Backend& backend, std::span<const iface::vec4> points, std::span<const std::uint32_t> trackOffsets,
+        std::span<const std::uint32_t> trackViews, const VoteOptions& options);
+  void add(std::span<const View> views);
+  std::vector<PointVotes> counts();
+  const VoteStats& stats() const { return stats_; }
+
+ private:
+  void addBatch(std::span<const View> views);
+  Backend& backend_;
+  VoteOptions options_;
+  PointGrid grid_;
+  bool tracked_ = false;
+  std::unique_ptr<VoteKernel> kernel_;
+  VoteStats stats_;
+};
+
+// Every view at once (tests, selftest, bench).
+std::vector<PointVotes> countVotes(Backend& backend, std::span<const iface::vec4> points,
                                    std::span<const std::uint32_t> trackOffsets,
                                    std::span<const std::uint32_t> trackViews, std::span<const View> views,
                                    const VoteOptions& options);

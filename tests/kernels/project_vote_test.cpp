@@ -1,6 +1,7 @@
 // project_vote, GPU against the reference on a seeded scene with every awkward case: odd numbers of points and
 // views, tracked and untracked points, points behind cameras, outside images, on the border pixels, holes in
 // the depth, empty masks, masks and depths at reduced resolution, several batches.
+// The culled work (each view only the cells its frustum meets) gives exactly the counts of the unculled work.
 // Counts are integers: identical wherever the inputs decide them robustly. A projection within rounding of a
 // pixel boundary (1e-4 px here), or a depth within 1e-3 mm of the tolerance, is decided by float rounding (GPU division
 // is 2.5 ulp), so points with such a decision are left out and counted (they must be rare).
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/backend.h"
 #include "engine/context.h"
 #include "support/gpu.h"
 #include "vote/vote.h"
@@ -132,14 +134,25 @@ bool robust(const Scene& s, std::size_t i, const vote::VoteOptions& o) {
 }  // namespace
 
 TEST_CASE("project_vote: GPU counts equal the reference's in one batch or many", "[kernels][project_vote]") {
-  engine::Context& ctx = test::gpu();
+  auto dev = Backend::onDevice(test::gpu());
+  auto refb = Backend::reference();
   const Scene s = makeScene(3, 7, 1001);
   vote::VoteOptions o;
-  const auto ref = vote::countVotes(nullptr, s.points, s.offsets, s.tracks, s.views, o);
-  const auto gpu = vote::countVotes(&ctx, s.points, s.offsets, s.tracks, s.views, o);
+  o.taskPoints = 37;  // tasks of odd lengths, many per cell
+  const auto ref = vote::countVotes(*refb, s.points, s.offsets, s.tracks, s.views, o);
+  const auto gpu = vote::countVotes(*dev, s.points, s.offsets, s.tracks, s.views, o);
   vote::VoteOptions small = o;
   small.batchBytes = 1;  // one view per batch
-  const auto gpuBatched = vote::countVotes(&ctx, s.points, s.offsets, s.tracks, s.views, small);
+  const auto gpuBatched = vote::countVotes(*dev, s.points, s.offsets, s.tracks, s.views, small);
+  vote::VoteOptions all = o;
+  all.cull = false;
+  const auto unculled = vote::countVotes(*refb, s.points, s.offsets, s.tracks, s.views, all);
+  for (std::size_t i = 0; i < s.points.size(); ++i) {  // the culling is exact: no point differs
+    INFO("point " << i);
+    REQUIRE(unculled[i].observations == ref[i].observations);
+    REQUIRE(unculled[i].perClass == ref[i].perClass);
+    REQUIRE(unculled[i].anyDefect == ref[i].anyDefect);
+  }
   int skipped = 0, observedSomewhere = 0, occludedOnce = 0, defectHits = 0;
   for (std::size_t i = 0; i < s.points.size(); ++i) {
     if (!robust(s, i, o)) {
@@ -164,29 +177,65 @@ TEST_CASE("project_vote: GPU counts equal the reference's in one batch or many",
 }
 
 TEST_CASE("project_vote: no views or no points or bad inputs", "[kernels][project_vote]") {
-  engine::Context& ctx = test::gpu();
+  auto dev = Backend::onDevice(test::gpu());
   const Scene s = makeScene(4, 3, 11);
-  const auto none = vote::countVotes(&ctx, s.points, s.offsets, s.tracks, {}, {});
+  const auto none = vote::countVotes(*dev, s.points, s.offsets, s.tracks, {}, {});
   for (const auto& v : none) CHECK(v.observations == 0);
-  CHECK(vote::countVotes(&ctx, {}, {}, {}, s.views, {}).empty());
+  CHECK(vote::countVotes(*dev, {}, {}, {}, s.views, {}).empty());
   std::vector<vote::View> bad = s.views;
   bad[1].maskWidth += 1;
-  CHECK_THROWS_AS(vote::countVotes(&ctx, s.points, s.offsets, s.tracks, bad, {}), std::invalid_argument);
+  CHECK_THROWS_AS(vote::countVotes(*dev, s.points, s.offsets, s.tracks, bad, {}), std::invalid_argument);
+  vote::VoteOptions zero;
+  zero.taskPoints = 0;
+  CHECK_THROWS_WITH(vote::countVotes(*dev, s.points, s.offsets, s.tracks, s.views, zero),
+                    Catch::Matchers::ContainsSubstring("vote.task_points"));
 }
 
 TEST_CASE("project_vote: batches respect the device's storage-buffer range", "[kernels][project_vote]") {
   engine::ContextOptions o;
-  o.maxBindingBytes = 30000;  // masks of 11.8 kB (two per batch), full-resolution depths of 23.7 kB (one per batch)
+  // Masks of 11.8 kB (two per batch), full-resolution depths of 23.7 kB (one per batch), and the counts of 1501
+  // points (66 kB) in three chunks of points, with tasks split at the chunk borders.
+  o.maxBindingBytes = 30000;
   auto ctx = test::makeContext(o);
-  const Scene s = makeScene(6, 5, 301);
-  const auto ref = vote::countVotes(nullptr, s.points, s.offsets, s.tracks, s.views, {});
-  const auto gpu = vote::countVotes(ctx.get(), s.points, s.offsets, s.tracks, s.views, {});
+  auto dev = Backend::onDevice(*ctx);
+  auto refb = Backend::reference();
+  const Scene s = makeScene(6, 5, 1501);
+  vote::VoteOptions vo;
+  vo.taskPoints = 700;
+  const auto ref = vote::countVotes(*refb, s.points, s.offsets, s.tracks, s.views, vo);
+  const auto gpu = vote::countVotes(*dev, s.points, s.offsets, s.tracks, s.views, vo);
   int differing = 0;
   for (std::size_t i = 0; i < s.points.size(); ++i)
     differing += gpu[i].observations != ref[i].observations || gpu[i].perClass != ref[i].perClass;
-  CHECK(differing <= 3);      // only boundary-rounding cases, as in the test above
+  CHECK(differing <= 15);     // only boundary-rounding cases, as in the test above
   o.maxBindingBytes = 16000;  // a single depth map no longer fits: a clear error, not a failed dispatch
   auto tiny = test::makeContext(o);
-  CHECK_THROWS_WITH(vote::countVotes(tiny.get(), s.points, s.offsets, s.tracks, s.views, {}),
+  auto tinyBackend = Backend::onDevice(*tiny);
+  CHECK_THROWS_WITH(vote::countVotes(*tinyBackend, s.points, s.offsets, s.tracks, s.views, {}),
                     Catch::Matchers::ContainsSubstring("exceeds one storage binding"));
+}
+
+TEST_CASE("project_vote: a lens model that folds back sees nothing beyond its monotonic range", "[kernels][project_vote]") {
+  // k1 = -0.04 alone: r (1 - 0.04 r^2) peaks at r = 2.89 (71 degrees off axis) and returns to 0 at r = 5, so a
+  // point 79 degrees off axis would land at the image centre.
+  auto dev = Backend::onDevice(test::gpu());
+  auto refb = Backend::reference();
+  vote::View v;
+  v.camera = geom::Camera::fromFov(64, 48, 60, 45);
+  v.camera.dist = {-0.04, 0, 0, 0, 0, 0, 0, 0};
+  REQUIRE(std::abs(v.camera.maxRadius2() - 1.0 / 0.12) < 0.02);
+  v.pose = geom::Pose{};
+  std::vector<std::uint16_t> mask(64 * 48, 1);
+  v.maskWidth = 64;
+  v.maskHeight = 48;
+  v.mask = mask;
+  const std::vector<iface::vec4> pts = {{0, 0, 500, 1}, {2500, 0, 500, 1}, {2000, 0, 500, 1}};  // r = 0, 5, 4
+  REQUIRE(v.camera.inside(*v.camera.project({2500, 0, 500})));  // the fold: far off axis, yet "inside"
+  const std::vector<vote::View> views = {v};
+  for (Backend* b : {dev.get(), refb.get()}) {
+    const auto c = vote::countVotes(*b, pts, {}, {}, views, {});
+    CHECK(c[0].observations == 1);
+    CHECK(c[1].observations == 0);
+    CHECK(c[2].observations == 0);
+  }
 }

@@ -50,6 +50,13 @@ void writeGtMasks(const fs::path& root) {
 
 }  // namespace
 
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 CiDataset ciDataset(int width, int height, int depthSize, bool gtMasks, std::uint64_t seed, const std::string& trajectory) {
   static std::mutex mu;
   std::lock_guard lock(mu);

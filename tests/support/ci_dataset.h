@@ -15,6 +15,9 @@ struct CiDataset {
 CiDataset ciDataset(int width, int height, int depthSize, bool gtMasks, std::uint64_t seed = 0,
                     const std::string& trajectory = "robot");
 
+// A file's bytes ("" when it cannot be read).
+std::string slurp(const std::filesystem::path& file);
+
 // Runs the defectmap program with `args`; returns its exit code, stderr in `err`.
 int runDefectmap(const std::string& args, std::string& err, const std::string& stdoutFile = "/dev/null");
 

@@ -10,6 +10,7 @@ namespace dm::test {
 namespace {
 
 std::unique_ptr<engine::Context> g_ctx;
+std::unique_ptr<Backend> g_backend;  // on g_ctx
 std::string g_error;  // why there is no device, once known
 bool g_tried = false;
 unsigned g_teardownErrors = 0;
@@ -71,8 +72,20 @@ std::unique_ptr<engine::Context> makeContext(engine::ContextOptions options) {
   return ctx;
 }
 
+Backend& gpuBackend() {
+  engine::Context& ctx = gpu();
+  if (!g_backend) g_backend = Backend::onDevice(ctx);
+  return *g_backend;
+}
+
+Backend& refBackend() {
+  static std::unique_ptr<Backend> b = Backend::reference();
+  return *b;
+}
+
 unsigned shutdownGpu() {
   g_inTeardown = true;
+  g_backend.reset();  // its kernels live on the context
   g_ctx.reset();
   return g_teardownErrors;
 }

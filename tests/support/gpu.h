@@ -5,11 +5,15 @@
 #pragma once
 #include <memory>
 
+#include "core/backend.h"
 #include "engine/context.h"
 
 namespace dm::test {
 
 engine::Context& gpu();
+// The run backend on gpu()'s context, and the reference backend (both made once per process).
+Backend& gpuBackend();
+Backend& refBackend();
 // A separate context with other options (same validation sink), e.g. a lowered binding range.
 std::unique_ptr<engine::Context> makeContext(engine::ContextOptions options);
 // Installs the harness's sink on ctx: a validation error fails the running test.

@@ -14,13 +14,12 @@ using namespace dm;
 using Eigen::Vector3d;
 
 TEST_CASE("defect areas against ground truth up to 70 degrees, GPU and reference alike", "[quantify][area][synth]") {
-  engine::Context& ctx = test::gpu();
   auto ci = test::ciWorld(5);
   const auto rig = test::viewRig(1280, 720);
   const auto& sensor = rig.sensor;
   const auto& rgbRays = rig.rgbRays;
   const auto& depthRays = rig.depthRays;
-  scale::Aligner aligner(&ctx, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
+  scale::Aligner aligner(test::gpuBackend(), sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
   int k = 0, checked = 0, within = 0, checks = 0;
   double worst45 = 0, worst70 = 0, worstFlat0 = 0, flat45 = 0;
   for (const auto& d : ci.world.defects) {
@@ -53,8 +52,8 @@ TEST_CASE("defect areas against ground truth up to 70 degrees, GPU and reference
         continue;
       const cv::Mat depth = synth::renderDepth(ci.world, sensor, depthRays, pose, 3 + k);
       const auto al = aligner.align(std::span<const std::uint16_t>(depth.ptr<std::uint16_t>(), depth.total()));
-      const auto m = quantify::measureArea(&ctx, region, sensor.rgb, al.depth, al.sx, al.sy, al.area);
-      const auto r = quantify::measureArea(nullptr, region, sensor.rgb, al.depth, al.sx, al.sy, al.area);
+      const auto m = quantify::measureArea(test::gpuBackend(), region, sensor.rgb, al.depth, al.sx, al.sy, al.area);
+      const auto r = quantify::measureArea(test::refBackend(), region, sensor.rgb, al.depth, al.sx, al.sy, al.area);
       CHECK(std::abs(m.area.value - r.area.value) <= 1e-4 * r.area.value);
       CHECK(m.pixels == r.pixels);
       const double gt = d.area;

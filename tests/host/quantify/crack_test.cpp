@@ -8,6 +8,7 @@
 #include "quantify/crack.h"
 #include "scale/align.h"
 #include "support/ci_world.h"
+#include "support/gpu.h"
 #include "support/view_rig.h"
 #include "synth/render.h"
 
@@ -29,7 +30,7 @@ std::vector<Seen> measureAll(int width, int height, const std::vector<double>& t
   const auto& sensor = rig.sensor;
   const auto& rgbRays = rig.rgbRays;
   const auto& depthRays = rig.depthRays;
-  scale::Aligner aligner(nullptr, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
+  scale::Aligner aligner(test::refBackend(), sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
   std::vector<Seen> out;
   int k = 0;
   for (const auto& d : ci.world.defects) {

@@ -20,13 +20,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 run::RunConfig config(const fs::path& scene, const fs::path& out, const std::string& device) {
   run::RunConfig c;
   c.scene = scene;
@@ -52,7 +45,7 @@ TEST_CASE("run: the GPU path and the reference kernels give the same defects; ru
   for (const char* f : {"defects.json", "points.ply", "inspection_map.png", "inspection_map.svg", "report.html", "defects.ifc",
                         "run.json", "sparse/images.txt"})
     CHECK(fs::exists(gpuOut / f));
-  const json a = json::parse(slurp(gpuOut / "defects.json")), b = json::parse(slurp(refOut / "defects.json"));
+  const json a = json::parse(test::slurp(gpuOut / "defects.json")), b = json::parse(test::slurp(refOut / "defects.json"));
   REQUIRE(a["defects"].size() == b["defects"].size());
   REQUIRE(g.defects > 3);
   // Votes are integer counts and identical; areas are float sums, equal within the kernel's tolerance.
@@ -69,20 +62,26 @@ TEST_CASE("run: the GPU path and the reference kernels give the same defects; ru
   }
   // Deterministic: a second GPU run writes the same bytes.
   run::runPipeline(config(ds.datasetJson, again, "lavapipe"));
-  CHECK(slurp(again / "defects.json") == slurp(gpuOut / "defects.json"));
+  CHECK(test::slurp(again / "defects.json") == test::slurp(gpuOut / "defects.json"));
   // Resume: the expensive stages are read back, the result is the same.
   auto c = config(ds.datasetJson, gpuOut, "lavapipe");
   c.resume = true;
   const auto resumed = run::runPipeline(c);
   int reused = 0;
   for (const auto& s : resumed.stages) reused += s.resumed;
-  CHECK(reused == 3);  // reconstruct, densify, vote
-  CHECK(slurp(again / "defects.json") == slurp(gpuOut / "defects.json"));
-  // Changed options invalidate what depends on them.
+  CHECK(reused == 4);  // frames, reconstruct, densify, vote
+  CHECK(test::slurp(again / "defects.json") == test::slurp(gpuOut / "defects.json"));
+  // The thresholds apply to the cached counts; the depth test changes the counts themselves.
   c.vote.tau1 = 0.6;
+  const auto stricter = run::runPipeline(c);
+  CHECK(stricter.stages[4].name == "vote");
+  CHECK(stricter.stages[4].resumed);
+  CHECK(stricter.defectPoints < resumed.defectPoints);
+  c.vote.depthTolAbs = 12;
   const auto changed = run::runPipeline(c);
-  for (const auto& s : changed.stages)
-    if (s.name == "vote") CHECK(!s.resumed);
+  CHECK(changed.stages[4].name == "vote");
+  CHECK(!changed.stages[4].resumed);
+  CHECK(changed.stages[3].resumed);  // densify
 }
 
 TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify][slow]") {
@@ -94,7 +93,7 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
   const int rc = test::runDefectmap("eval --gt " + ds.gtJson.string() + " --pred " + (out / "defects.json").string() + " --json",
                                     err, evalJson.string());
   REQUIRE(rc == 0);
-  const json e = json::parse(slurp(evalJson));
+  const json e = json::parse(test::slurp(evalJson));
   WARN("exact masks, 1280x720: P " << e["precision"] << " R " << e["recall"] << " F1 " << e["f1"] << ", crack width MAE "
                                    << e["crack_width_mae_mm"] << " mm, length |rel| " << e["crack_length_mean_abs_rel_error"]
                                    << ", areas " << e["area_mean_abs_rel_error"].dump());
@@ -127,7 +126,7 @@ TEST_CASE("eval aligns a run in another frame (as COLMAP's) to the ground truth 
                              (out / "eval.json").string()) == 0);
   REQUIRE(test::runDefectmap("eval --json --gt " + ds.gtJson.string() + " --pred " + (moved / "defects.json").string(), err,
                              (moved / "eval.json").string()) == 0);
-  const json a = json::parse(slurp(out / "eval.json")), b = json::parse(slurp(moved / "eval.json"));
+  const json a = json::parse(test::slurp(out / "eval.json")), b = json::parse(test::slurp(moved / "eval.json"));
   CHECK(!a["alignment"]["applied"].get<bool>());
   CHECK(b["alignment"]["applied"].get<bool>());
   CHECK(std::abs(b["alignment"]["scale"].get<double>() - 1 / s) < 1e-6);

@@ -45,7 +45,7 @@ std::vector<std::uint16_t> planeDepth(const Plane& pl, const geom::Camera& depth
   return img;
 }
 
-void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion, double outScale = 1.0) {
+void planeChecks(Backend& backend, double tilt, bool rgbDistortion, double outScale = 1.0) {
   synth::Sensor s = synth::femtoBoltLike(960, 540, 512, 512);
   if (!rgbDistortion) s.rgb.dist = {};
   const double unit = 0.05;  // mm per depth unit: quantization far below the 0.1 mm asked for
@@ -53,7 +53,7 @@ void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion, double o
   const auto img = planeDepth(pl, s.depth, s.depthToRgb, unit);
   scale::AlignOptions ao;
   ao.outScale = outScale;
-  scale::Aligner al(ctx, s.depth, s.rgb, s.depthToRgb, unit, ao);
+  scale::Aligner al(backend, s.depth, s.rgb, s.depthToRgb, unit, ao);
   const scale::AlignedFrame f = al.align(img);
   const geom::Camera& cam = al.outputCamera();
   REQUIRE(f.width == static_cast<int>(std::lround(960 * outScale)));
@@ -95,7 +95,7 @@ void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion, double o
     if (blockCount[b] == B * B) worstBlock = std::max(worstBlock, std::abs(blockSum[b] - blockTrue[b]) / blockTrue[b]);
   std::sort(pixelErr.begin(), pixelErr.end());
   const double medianPixel = pixelErr.empty() ? 0 : pixelErr[pixelErr.size() / 2];
-  INFO((ctx ? "gpu" : "reference") << ", tilt " << tilt << " deg, rgb distortion " << rgbDistortion << ": " << valid
+  INFO((backend.onGpu() ? "gpu" : "reference") << ", tilt " << tilt << " deg, rgb distortion " << rgbDistortion << ": " << valid
                                    << " of " << inner << " measurable inner pixels valid; worst depth error "
                                    << worstDepth << " mm, sx " << worstScale << " rel; area over " << areaChecked
                                    << " pixels: worst 32x32 block " << worstBlock << ", median pixel " << medianPixel
@@ -114,23 +114,21 @@ void planeChecks(engine::Context* ctx, double tilt, bool rgbDistortion, double o
 
 TEST_CASE("a plane at a known pose: aligned depth within 0.1 mm, sx exact, footprint area within 0.1 % over regions",
           "[scale][align]") {
-  engine::Context& ctx = test::gpu();
   for (double tilt : {0.0, 30.0, 60.0, 75.0}) {
-    planeChecks(&ctx, tilt, true);
-    planeChecks(&ctx, tilt, false);
+    planeChecks(test::gpuBackend(), tilt, true);
+    planeChecks(test::gpuBackend(), tilt, false);
   }
-  planeChecks(nullptr, 60.0, false);    // the reference path alone (no Vulkan), once
-  planeChecks(&ctx, 30.0, false, 0.5);  // aligned at half and quarter resolution
-  planeChecks(&ctx, 30.0, true, 0.25);
+  planeChecks(test::refBackend(), 60.0, false);    // the reference path alone (no Vulkan), once
+  planeChecks(test::gpuBackend(), 30.0, false, 0.5);  // aligned at half and quarter resolution
+  planeChecks(test::gpuBackend(), 30.0, true, 0.25);
 }
 
 TEST_CASE("the synthetic scene's depth and poses reproduce its RGB-space depth", "[scale][align][synth]") {
-  engine::Context& ctx = test::gpu();
   const test::CiWorld ci = test::ciWorld(31);
   const auto& [world, poses, sensor] = ci;
   const auto rgbRays = synth::makeRayTable(sensor.rgb, 1);
   const auto depthRays = synth::makeRayTable(sensor.depth, 2);
-  scale::Aligner al(&ctx, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
+  scale::Aligner al(test::gpuBackend(), sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
   for (int frame : {1, 8}) {
     const synth::RgbFrame rgb = synth::renderRgb(world, sensor, rgbRays, poses[frame], 1.0, 3);
     const cv::Mat depth = synth::renderDepth(world, sensor, depthRays, poses[frame], 4);

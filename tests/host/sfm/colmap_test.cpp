@@ -9,11 +9,13 @@
 #include "io/calibration.h"
 #include "io/dataset.h"
 #include "io/poses.h"
-#include "run/reconstruct.h"
+#include "run/frames_stage.h"
+#include "run/reconstruct_stage.h"
 #include "scale/align.h"
 #include "sfm/colmap_runner.h"
 #include "sfm/densify.h"
 #include "support/ci_dataset.h"
+#include "support/gpu.h"
 
 using namespace dm;
 namespace fs = std::filesystem;
@@ -21,13 +23,17 @@ using Clock = std::chrono::steady_clock;
 
 TEST_CASE("COLMAP on the handheld ci scene: registration, metric scale, camera centres", "[colmap][synth][slow]") {
   const auto d = test::ciDataset(768, 432, 256, false, 0, "handheld");
-  const auto ds = io::loadDataset(d.datasetJson);
   run::RunConfig cfg;
+  cfg.scene = d.datasetJson;
   cfg.poses = "colmap";
   cfg.out = fs::path(DEFECTMAP_TEST_CACHE_DIR) / "colmap-ci";
   fs::remove_all(cfg.out);
+  const auto input = run::loadInput(cfg);
+  const auto& ds = input.dataset;
+  const run::RunContext ctx{cfg, test::refBackend(), cfg.out / "stages"};
+  const auto frames = run::makeFrames(ctx, input);  // the metric scale reads their aligned depth
   const auto t0 = Clock::now();
-  const auto r = run::reconstruct(nullptr, cfg, ds);
+  const auto r = run::reconstruct(ctx, input, frames);
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   std::vector<Eigen::Vector3d> est, gt;
   for (std::size_t i = 0; i < ds.frames.size(); ++i)
@@ -91,7 +97,7 @@ TEST_CASE("7-Scenes kitchen, known poses, densified: the cloud agrees with other
     std::ifstream p(data / (std::string(n) + ".pose.txt"));
     pose = io::readMatrix4CamToWorld(p, n);
   };
-  scale::Aligner aligner(nullptr, cam, cam, geom::Pose{}, 1.0);  // depth is the camera (RGB is not registered)
+  scale::Aligner aligner(test::refBackend(), cam, cam, geom::Pose{}, 1.0);  // depth is the camera (RGB is not registered)
   sfm::DensifyOptions o;
   o.voxelMm = 10;
   // Each cloud point that projects onto a pixel with depth in a frame, against that depth; a point more than

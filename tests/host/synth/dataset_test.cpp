@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "support/ci_dataset.h"
 #include "synth/synth.h"
 
 using namespace dm::synth;
@@ -22,13 +23,6 @@ fs::path scratch(const std::string& name) {
   const fs::path p = fs::temp_directory_path() / ("defectmap-test-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(p);
   return p;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 SynthOptions tiny(const std::string& preset) {
@@ -55,8 +49,8 @@ TEST_CASE("every preset and trajectory generates a complete dataset", "[synth][d
       const SynthSummary s = generateDataset(o, out);
       INFO(preset << " " << kind);
       CHECK(s.frames == 6);
-      const auto ds = nlohmann::json::parse(slurp(out / "dataset.json"));
-      const auto gt = nlohmann::json::parse(slurp(out / "gt.json"));
+      const auto ds = nlohmann::json::parse(dm::test::slurp(out / "dataset.json"));
+      const auto gt = nlohmann::json::parse(dm::test::slurp(out / "gt.json"));
       CHECK(ds["frames"].size() == 6);
       CHECK(ds["rgb_camera"]["width"] == 160);
       CHECK(gt["defects"].size() == static_cast<std::size_t>(s.defects));
@@ -67,7 +61,7 @@ TEST_CASE("every preset and trajectory generates a complete dataset", "[synth][d
         CHECK((depth.cols == 48 && depth.type() == CV_16U));
         CHECK(fs::exists(out / f["masks"].get<std::string>()));
       }
-      std::istringstream images(slurp(out / "gt_sparse" / "images.txt"));
+      std::istringstream images(dm::test::slurp(out / "gt_sparse" / "images.txt"));
       int poseLines = 0;
       for (std::string line; std::getline(images, line);) poseLines += !line.empty() && line[0] != '#';
       CHECK(poseLines == 6);
@@ -90,14 +84,14 @@ TEST_CASE("the same seed gives byte-identical files with one thread or several",
     const fs::path rel = fs::relative(e.path(), a);
     INFO(rel.string());
     REQUIRE(fs::exists(b / rel));
-    CHECK(slurp(e.path()) == slurp(b / rel));
+    CHECK(dm::test::slurp(e.path()) == dm::test::slurp(b / rel));
     ++files;
   }
   CHECK(files > 30);
   o.seed = 6;
   const fs::path c = scratch("det-c");
   generateDataset(o, c);
-  CHECK(slurp(a / "rgb" / "000002.png") != slurp(c / "rgb" / "000002.png"));
+  CHECK(dm::test::slurp(a / "rgb" / "000002.png") != dm::test::slurp(c / "rgb" / "000002.png"));
   for (const auto& p : {a, b, c}) fs::remove_all(p);
 }
 
@@ -111,7 +105,7 @@ TEST_CASE("simulated detections are well-formed YOLO-seg lines", "[synth][datase
   int lines = 0;
   for (const auto& e : fs::directory_iterator(out / "masks")) {
     if (e.path().extension() != ".txt") continue;
-    std::istringstream in(slurp(e.path()));
+    std::istringstream in(dm::test::slurp(e.path()));
     for (std::string line; std::getline(in, line);) {
       std::istringstream fields(line);
       std::vector<double> v;
@@ -137,7 +131,7 @@ TEST_CASE("synth refuses to overwrite what it did not write", "[synth][dataset]"
   CHECK_THROWS_WITH(generateDataset(o, out), ContainsSubstring("exists; pass --force"));
   o.force = true;
   CHECK_THROWS_WITH(generateDataset(o, out), ContainsSubstring("not a defectmap synth folder"));
-  CHECK(slurp(out / "precious.txt") == "user data");
+  CHECK(dm::test::slurp(out / "precious.txt") == "user data");
   o.preset = "bridge";
   CHECK_THROWS_WITH(generateDataset(o, scratch("bad")), ContainsSubstring("unknown preset 'bridge'"));
   fs::remove_all(out);

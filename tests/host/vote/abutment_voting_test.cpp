@@ -52,7 +52,6 @@ Scored clusterAndScore(const std::vector<Eigen::Vector3f>& pts, const std::vecto
 
 TEST_CASE("voting raises defect-level precision on the synthetic abutment at comparable recall",
           "[vote][synth][slow]") {
-  engine::Context& ctx = test::gpu();
   synth::SynthOptions so;
   so.preset = "abutment";
   so.seed = 2;
@@ -70,7 +69,7 @@ TEST_CASE("voting raises defect-level precision on the synthetic abutment at com
   const synth::Sensor sensor = synth::makeSensor(so);
   const auto rgbRays = synth::makeRayTable(sensor.rgb, 1);
   const auto depthRays = synth::makeRayTable(sensor.depth, 2);
-  scale::Aligner aligner(&ctx, sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
+  scale::Aligner aligner(test::gpuBackend(), sensor.depth, sensor.rgb, sensor.depthToRgb, 1.0);
 
   std::vector<std::vector<std::uint16_t>> masks(poses.size());
   std::vector<std::vector<float>> depths(poses.size());
@@ -110,7 +109,7 @@ TEST_CASE("voting raises defect-level precision on the synthetic abutment at com
         surf.push_back(band.surface);
         st.emplace_back(s, t);
       }
-  const auto votes = vote::countVotes(&ctx, points, {}, {}, views, {});
+  const auto votes = vote::countVotes(test::gpuBackend(), points, {}, {}, views, {});
   // Without voting: every point some mask covered, with its most frequent class.
   std::vector<int> anyClass(points.size(), -1);
   for (std::size_t i = 0; i < votes.size(); ++i) {

@@ -27,7 +27,6 @@ TEST_CASE("two-stage voting: detection ratio, then a consistent class", "[vote]"
 
 TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the views it is hidden in",
           "[vote][synth]") {
-  engine::Context& ctx = test::gpu();
   const test::CiWorld ci = test::ciWorld(5);
   const auto& [world, poses, sensor] = ci;
   const auto rays = synth::makeRayTable(sensor.rgb, 1);
@@ -50,7 +49,7 @@ TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the
                                        frames.back().zbuf.total());  // exact aligned depth
     views.push_back(test::voteView(sensor, poses[k], static_cast<std::uint32_t>(k), masks.back(), exact));
   }
-  const auto votes = vote::countVotes(&ctx, pts, {}, {}, views, {});
+  const auto votes = vote::countVotes(test::gpuBackend(), pts, {}, {}, views, {});
   int hiddenViews = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const Vector3d x(pts[i].x, pts[i].y, pts[i].z);

@@ -1,6 +1,8 @@
 // The reconstruct stage of `run`: camera poses (mm, world -> camera) for the dataset's frames, from known
 // poses, an existing COLMAP model (--sparse) or COLMAP's mapper, and for COLMAP models the metric scale from
-// depth (sfm/metric_scale.h); the sparse points with their colours.
+// the frames' aligned depth (sfm/metric_scale.h); the sparse points with their colours and tracks (the frames
+// that observe each). Cached in OUT/stages/reconstruct.bin under a key of what it read: the poses' values, or
+// the content of the images, depth and model files, and the options used.
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -10,14 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "config.h"
+#include "dataset_stage.h"
+#include "frames_stage.h"
 #include "geom/pose.h"
 #include "io/colmap_model.h"
-#include "io/dataset.h"
-
-namespace dm::engine {
-class Context;
-}
+#include "run_context.h"
 
 namespace dm::run {
 
@@ -25,17 +24,21 @@ struct Reconstruction {
   std::vector<std::optional<geom::Pose>> poses;  // per dataset frame; nullopt: not registered
   std::vector<Eigen::Vector3f> sparsePoints;     // mm
   std::vector<std::array<std::uint8_t, 3>> sparseRgb;
+  std::vector<std::uint32_t> trackOffsets;       // CSR over sparsePoints (size + 1), empty: no tracks
+  std::vector<std::uint32_t> trackFrames;        // dataset frame indices, ascending per point
   std::string source;                            // where the poses came from
   nlohmann::json report = nlohmann::json::object();  // scale, its spread, registration, reprojection error
+  std::string key;
+  bool resumed = false;
+  std::vector<int> used() const;                 // frames with a pose
 };
 
-Reconstruction reconstruct(engine::Context* ctx, const RunConfig& config, const io::Dataset& dataset);
+Reconstruction reconstruct(const RunContext& ctx, const DatasetInput& input, const FrameSet& frames);
 
-// Scales a COLMAP model to mm by the robust depth ratio over its tracked observations; fills `report`.
-void scaleToMetric(engine::Context* ctx, const io::Dataset& dataset, io::ColmapModel& model, nlohmann::json& report);
+// Scales a COLMAP model to mm by the robust ratio of the frames' aligned depth to the model's depth over its
+// tracked observations; fills `report`.
+void scaleToMetric(const DatasetInput& input, const FrameSet& frames, io::ColmapModel& model, nlohmann::json& report);
 
-bool loadReconstruction(const std::filesystem::path& file, const std::string& key, const io::Dataset& d, Reconstruction& r);
-void saveReconstruction(const std::filesystem::path& file, const std::string& key, const io::Dataset& d, const Reconstruction& r);
 // OUT/sparse: the poses used (and the sparse points), COLMAP text, mm.
 void writeSparse(const std::filesystem::path& dir, const io::Dataset& d, const Reconstruction& r);
 

@@ -1,0 +1,71 @@
+#include "defect_records.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/classes.h"
+#include "quantify/crack_points.h"
+
+namespace dm::run {
+
+namespace {
+
+// Lengths from the points beside the images' (and instead of them when every view cuts the crack).
+void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts, double voxelMm, bool wholeInAView) {
+  const auto pl = quantify::crackLengthFromPoints(pts.points, voxelMm);
+  const double u = 2 * std::hypot(0.02 * pl.length, 2 * voxelMm);
+  const double ue = 2 * std::hypot(0.01 * pl.endToEnd, 2 * voxelMm);
+  r.values.push_back({"length_points_mm", pl.length, u, "mm"});
+  r.values.push_back({"end_to_end_points_mm", pl.endToEnd, ue, "mm"});
+  r.lengthSource = "image";
+  if (wholeInAView) return;
+  // Widths still come from the images; the lengths from the points.
+  r.lengthSource = "points";
+  for (auto& v : r.values) {
+    if (v.key == "length_mm") v.value = pl.length, v.uncertainty = u;
+    if (v.key == "end_to_end_mm") v.value = pl.endToEnd, v.uncertainty = ue;
+  }
+}
+
+void resolution(quantify::DefectRecord& r) {
+  int below = 0;
+  std::vector<double> limits;
+  for (const auto& v : r.views) below += v.belowResolution, limits.push_back(v.resolutionLimitMm);
+  r.belowResolution = !r.views.empty() && 2 * below > static_cast<int>(r.views.size());
+  if (!limits.empty()) {
+    std::sort(limits.begin(), limits.end());
+    r.resolutionLimitMm = limits[limits.size() / 2];
+  }
+}
+
+}  // namespace
+
+quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Labels& labels,
+                                    const quantify::InstancePoints& pts, const std::vector<quantify::ViewHits>& views,
+                                    const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
+                                    const std::vector<quantify::GradeTable>& tables) {
+  quantify::DefectRecord r;
+  r.id = ci.id;
+  r.cls = ci.cls;
+  r.points = ci.points.size();
+  r.centroid = ci.centroid;
+  r.axes = ci.axes;
+  r.extent = ci.extent;
+  double vd = 0, vc = 0;
+  for (auto p : ci.points) vd += labels.vd[p], vc += labels.vc[p];
+  r.meanVd = vd / ci.points.size();
+  r.meanVc = vc / ci.points.size();
+  for (const auto& h : views)
+    if (const auto it = measured.find(h.frame); it != measured.end()) r.views.push_back(it->second);
+  // Lengths from the views that see a crack whole; when every view cuts it, from its 3D points.
+  std::vector<quantify::MeasuredView> whole;
+  for (const auto& v : r.views)
+    if (!v.truncated) whole.push_back(v);
+  r.values = quantify::medianValues(whole.empty() ? r.views : whole);
+  if (isLineClass(r.cls) && !r.views.empty()) pointLengths(r, pts, voxelMm, !whole.empty());
+  resolution(r);
+  quantify::gradeRecord(r, tables);
+  return r;
+}
+
+}  // namespace dm::run

@@ -1,0 +1,21 @@
+// A defect's record from its cluster, its votes and the views it was measured in: the median of the views'
+// figures (of the views that see it whole, where any does), for cracks also the length from its 3D points
+// (which every view cutting the crack at its border leaves as the length), the resolution flag, and grades.
+#pragma once
+#include <map>
+#include <vector>
+
+#include "cluster/instances.h"
+#include "quantify/defect_record.h"
+#include "quantify/views.h"
+#include "vote/vote.h"
+
+namespace dm::run {
+
+// `views`: the chosen views, best first, with the measured ones in `measured` (by frame).
+quantify::DefectRecord defectRecord(const cluster::Instance& instance, const vote::Labels& labels,
+                                    const quantify::InstancePoints& points, const std::vector<quantify::ViewHits>& views,
+                                    const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
+                                    const std::vector<quantify::GradeTable>& tables);
+
+}  // namespace dm::run

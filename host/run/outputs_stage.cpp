@@ -1,0 +1,78 @@
+#include "outputs_stage.h"
+
+#include <ctime>
+#include <fstream>
+
+#include "io/atomic_write.h"
+#include "report/defects_json.h"
+#include "report/html_report.h"
+#include "report/ifc.h"
+#include "report/inspection_map.h"
+#include "report/ply.h"
+
+namespace dm::run {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string isoNow() {
+  const std::time_t t = std::time(nullptr);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return b;
+}
+
+void writeCloud(const fs::path& out, const Cloud& cloud, const VoteResult& votes, const cluster::ClusterResult& clusters) {
+  report::LabelledCloud lc{cloud.cloud.points, cloud.cloud.rgb, votes.labels.cls, clusters.instanceOf};
+  for (std::size_t i = 0; i < lc.cls.size(); ++i)
+    if (lc.instance[i] < 0) lc.cls[i] = -1;  // noise points of no defect
+  report::writePly(out / "points.ply", lc);
+}
+
+void writeMap(const RunContext& ctx, const Reconstruction& recon, const Cloud& cloud, const cluster::ClusterResult& clusters,
+              const Quantified& q) {
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
+  for (int i : recon.used()) up += -(recon.poses[i]->R.transpose() * Eigen::Vector3d::UnitY());
+  const auto seg = report::segmentPlanes(cloud.cloud.points, up);
+  const report::MapInput mi{&cloud.cloud.points,      &cloud.cloud.rgb, &clusters.instanceOf, &q.records,
+                            ctx.config.densifyOptions.voxelMm, ctx.config.mapPixelsPerMetre};
+  report::writeInspectionMap(mi, seg, ctx.config.out / "inspection_map.png", ctx.config.out / "inspection_map.svg");
+}
+
+void writeHtml(const RunContext& ctx, const DatasetInput& in, const Reconstruction& recon, const Cloud& cloud,
+               const VoteResult& votes, Quantified& q, const OutputFacts& facts, const std::string& name) {
+  const io::Dataset& ds = in.dataset;
+  report::HtmlInput hi;
+  hi.title = "defectmap inspection report: " + name;
+  hi.scene = ds.file.string();
+  hi.defects = &q.records;
+  hi.crops = std::move(q.crops);
+  std::ifstream png(ctx.config.out / "inspection_map.png", std::ios::binary);
+  hi.mapPng.assign(std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>());
+  hi.standards = q.tables;
+  hi.facts = {{"frames", std::to_string(facts.framesUsed) + " of " + std::to_string(ds.frames.size())},
+              {"poses", recon.source},
+              {"points", std::to_string(cloud.cloud.points.size()) + " (" + std::to_string(votes.defectPoints) + " defect points)"},
+              {"device", facts.device}};
+  io::writeAtomic(ctx.config.out / "report.html", report::htmlReport(hi));
+}
+
+}  // namespace
+
+void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstruction& recon, const Cloud& cloud,
+                  const VoteResult& votes, const cluster::ClusterResult& clusters, Quantified& q, const OutputFacts& facts) {
+  const RunConfig& cfg = ctx.config;
+  const io::Dataset& ds = in.dataset;
+  const report::DefectsSummary summary{ds.file.string(),          static_cast<int>(ds.frames.size()), facts.framesUsed,
+                                       cloud.cloud.points.size(), votes.defectPoints,                recon.source};
+  io::writeAtomic(cfg.out / "defects.json", report::defectsJson(q.records, summary, q.tables).dump(1) + "\n");
+  writeCloud(cfg.out, cloud, votes, clusters);
+  writeMap(ctx, recon, cloud, clusters, q);
+  const std::string name = ds.root.filename().string().empty() ? "structure" : ds.root.filename().string();
+  if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, name, isoNow());
+  writeSparse(cfg.out / "sparse", ds, recon);
+  if (cfg.html) writeHtml(ctx, in, recon, cloud, votes, q, facts, name);
+}
+
+}  // namespace dm::run

@@ -1,0 +1,125 @@
+#include "quantify_stage.h"
+
+#include <mutex>
+
+#include "defect_records.h"
+#include "measure_view.h"
+#include "progress.h"
+
+namespace dm::run {
+
+namespace {
+
+using quantify::InstancePoints;
+using quantify::ViewHits;
+
+std::vector<InstancePoints> instancePoints(const cluster::ClusterResult& clusters, const Cloud& cloud) {
+  std::vector<InstancePoints> inst(clusters.instances.size());
+  for (std::size_t i = 0; i < inst.size(); ++i) {
+    inst[i].cls = clusters.instances[i].cls;
+    for (auto p : clusters.instances[i].points) inst[i].points.push_back(cloud.cloud.points[p]);
+  }
+  return inst;
+}
+
+// Per instance, the views its points land in its class's mask in (the class rasters streamed once).
+std::vector<std::vector<ViewHits>> viewHits(const FrameSet& frames, const Reconstruction& recon,
+                                            const std::vector<InstancePoints>& inst) {
+  std::vector<std::vector<ViewHits>> hits(inst.size());
+  const auto used = recon.used();
+  Progress bar("views", used.size());
+  for (int i : used) {
+    const FrameProduct p = frames.load(i, kClasses);
+    quantify::addViewHits(inst, frames.camera, *recon.poses[i], p.classes, i, hits);
+    bar.tick();
+  }
+  return hits;
+}
+
+struct Measurements {
+  std::vector<std::map<int, quantify::MeasuredView>> byInstance;  // instance -> frame -> view
+  std::map<int, std::vector<unsigned char>> crops;
+};
+
+// Everything measured in one frame: its product loaded once, ownership per class, the defects in parallel.
+void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, int frame,
+                  const std::vector<std::pair<int, ViewHits>>& list, const std::vector<InstancePoints>& inst,
+                  const std::vector<std::vector<ViewHits>>& chosen, const cluster::ClusterResult& clusters,
+                  Measurements& out) {
+  FrameProduct p = frames.load(frame, kImage | kClasses | kDepth | kArea);
+  const scale::AlignedFrame al = frames.maps(p);
+  const geom::Pose& pose = *recon.poses[frame];
+  // Per class, which of the instances measured here owns each pixel (nearest projected point).
+  std::map<int, std::vector<const InstancePoints*>> byClass;
+  std::vector<int> ownerIndex(list.size());
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    auto& v = byClass[inst[list[k].first].cls];
+    ownerIndex[k] = static_cast<int>(v.size());
+    v.push_back(&inst[list[k].first]);
+  }
+  // One defect of a class in the view owns every pixel its class's regions have: no map needed.
+  std::map<int, cv::Mat> owners, components;
+  for (const auto& [cls, members] : byClass) {
+    if (members.size() > 1) owners[cls] = quantify::ownership(members, frames.camera, pose);
+    components[cls] = quantify::classComponents(p.classes, cls);
+  }
+  std::vector<ViewResult> results(list.size());
+  std::exception_ptr failure;
+  std::mutex failureLock;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    try {
+      const auto& [i, h] = list[k];
+      const int cls = inst[i].cls;
+      const ViewImage vi{frame, frames.imageNames.at(frame), &p.image, &p.classes, &al, frames.camera, pose, frames.rays,
+                         owners.count(cls) ? &owners.at(cls) : nullptr, &components.at(cls)};
+      results[k] = measureInView(ctx.backend, inst[i], ownerIndex[k], h, vi, ctx.config.densifyOptions.voxelMm,
+                                 ctx.config.crack, !chosen[i].empty() && chosen[i].front().frame == frame);
+    } catch (...) {
+      std::lock_guard lock(failureLock);
+      if (!failure) failure = std::current_exception();
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const int i = list[k].first;
+    if (!results[k].view) continue;
+    if (!results[k].crop.empty()) out.crops[clusters.instances[i].id] = std::move(results[k].crop);
+    out.byInstance[i][frame] = std::move(*results[k].view);
+  }
+}
+
+}  // namespace
+
+Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
+                         const VoteResult& votes, const cluster::ClusterResult& clusters) {
+  const RunConfig& cfg = ctx.config;
+  cfg.crack.check();
+  if (cfg.measureViews < 1) throw std::invalid_argument("quantify.measure_views must be >= 1");
+  Quantified q;
+  q.tables = quantify::loadGradeTables(cfg.grades.string(), cfg.standards);
+  const auto inst = instancePoints(clusters, cloud);
+  const auto hits = viewHits(frames, recon, inst);
+  std::map<int, std::vector<std::pair<int, ViewHits>>> byFrame;  // frame -> (instance, hits)
+  std::vector<std::vector<ViewHits>> chosen(inst.size());
+  for (std::size_t i = 0; i < inst.size(); ++i) {
+    chosen[i] = quantify::bestViews(hits[i], cfg.measureViews);
+    for (const auto& h : chosen[i]) byFrame[h.frame].push_back({static_cast<int>(i), h});
+  }
+  Measurements m;
+  m.byInstance.resize(inst.size());
+  {
+    Progress bar("measure", byFrame.size());
+    for (const auto& [frame, list] : byFrame) {
+      measureFrame(ctx, frames, recon, frame, list, inst, chosen, clusters, m);
+      bar.tick();
+    }
+  }
+  for (std::size_t i = 0; i < inst.size(); ++i)
+    q.records.push_back(defectRecord(clusters.instances[i], votes.labels, inst[i], chosen[i], m.byInstance[i],
+                                     cfg.densifyOptions.voxelMm, q.tables));
+  q.crops = std::move(m.crops);
+  return q;
+}
+
+}  // namespace dm::run
