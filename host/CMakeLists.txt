@@ -9,10 +9,12 @@ add_library(defectmap_host STATIC
   synth/sensor.cpp
   synth/render.cpp
   synth/detector.cpp
+  synth/photometry.cpp
   synth/synth.cpp
   cluster/dbscan.cpp
   cluster/instances.cpp
   core/backend.cpp
+  core/transfer.cpp
   scale/align.cpp
   vote/cull.cpp
   vote/vote.cpp

@@ -38,6 +38,7 @@ add_executable(defectmap_tests
   host/run/frame_product_test.cpp
   host/run/config_test.cpp
   host/core/backend_test.cpp
+  host/core/transfer_test.cpp
   host/vote/cull_test.cpp
   host/run/cli_errors_test.cpp
   host/sfm/colmap_test.cpp)

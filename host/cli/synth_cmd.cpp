@@ -56,6 +56,13 @@ Handler addSynth(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--dilate", d.dilatePx, "detector: mask dilation (px at the model's 640-px input)")
       ->capture_default_str();
+  cmd->add_option("--transfer", a->o.photometry.transfer,
+                  "images' transfer curve: random (one of linear, srgb, gamma 1.8-2.4), linear, srgb or gamma:G")
+      ->capture_default_str();
+  cmd->add_option("--blur", a->o.photometry.blur, "optics' Gaussian blur sigma in px, or random (0.4-1.5)")
+      ->capture_default_str();
+  cmd->add_option("--jpeg", a->o.photometry.jpeg, "JPEG quality of the RGB images, 0 for PNG, or random (PNG or 70-95)")
+      ->capture_default_str();
   cmd->add_option("--depth-sigma", a->o.depthNoise.baseMm, "depth noise: sigma at zero range (mm)")
       ->capture_default_str();
   cmd->add_option("--depth-sigma-rel", a->o.depthNoise.relative, "depth noise: sigma growth per mm of range")

@@ -257,7 +257,7 @@ Dataset loadDataset(const fs::path& file) {
   }
   try {
     onlyKeys(j, {"format", "version", "units", "source", "class_names", "class_aliases", "rgb_camera", "depth_camera",
-                 "depth_to_rgb", "depth_scale_mm", "depth_invalid", "calibration", "frames", "poses"},
+                 "depth_to_rgb", "depth_scale_mm", "depth_invalid", "calibration", "frames", "poses", "transfer"},
              c, "");
     if (j.value("format", "defectmap-dataset") != "defectmap-dataset") throw c.error("format", "expected \"defectmap-dataset\"");
     if (j.value("version", 1) != 1) throw c.error("version", "only version 1 is known");
@@ -290,6 +290,14 @@ Dataset loadDataset(const fs::path& file) {
         d.depth = camera(j["depth_camera"], c, "depth_camera");
       }
       if (j.contains("depth_to_rgb")) d.depthToRgb = rigid(j["depth_to_rgb"], c, "depth_to_rgb");
+    }
+    if (j.contains("transfer")) {
+      if (!j["transfer"].is_string()) throw c.error("transfer", "expected \"srgb\", \"linear\" or \"gamma:G\"");
+      try {
+        d.transfer = TransferCurve::parse(j["transfer"].get<std::string>());
+      } catch (const std::invalid_argument& e) {
+        throw c.error("transfer", e.what());
+      }
     }
     if (j.contains("depth_scale_mm")) d.depthScaleMm = num(j, "depth_scale_mm", c, "");
     if (!(d.depthScaleMm > 0 && d.depthScaleMm < 1000)) throw c.error("depth_scale_mm", "must be > 0 (mm per depth unit; TUM: 0.2)");

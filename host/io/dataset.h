@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/transfer.h"
 #include "geom/camera.h"
 #include "geom/pose.h"
 
@@ -30,6 +31,7 @@ struct Dataset {
   bool depthRegistered = false;      // depth already in RGB geometry
   geom::Pose depthToRgb;             // mm
   double depthScaleMm = 1.0;         // depth value * depthScaleMm = mm
+  TransferCurve transfer;            // the RGB images' transfer curve ("transfer"; sRGB when absent)
   std::vector<std::uint16_t> depthInvalid;  // values meaning "no measurement" besides 0 (e.g. 65535)
   std::vector<Frame> frames;
   std::vector<std::string> modelClassNames;  // the masks' class ids in order (empty: DESIGN.md's nine)

@@ -227,6 +227,19 @@ double Defect::edgeDistance(const Vector2d& q) const {
   return best;
 }
 
+double Defect::reflectanceAt(const Vector2d& q) const {
+  if (reflectance.size() != points.size() || points.empty()) return reflectance.empty() ? 0.3 : reflectance.front();
+  double best = 1e18, value = reflectance.front();
+  for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+    const Vector2d seg = points[i + 1] - points[i];
+    const double len2 = seg.squaredNorm();
+    const double c = len2 > 0 ? std::clamp((q - points[i]).dot(seg) / len2, 0.0, 1.0) : 0.0;
+    const double d2 = (q - (points[i] + c * seg)).squaredNorm();
+    if (d2 < best) best = d2, value = reflectance[i] + c * (reflectance[i + 1] - reflectance[i]);
+  }
+  return value;
+}
+
 void measure(Defect& d) {
   d.lo = Vector2d(1e18, 1e18);
   d.hi = Vector2d(-1e18, -1e18);

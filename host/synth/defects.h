@@ -22,6 +22,7 @@ struct Defect {
   int group = -1;                       // defects generated together (the two cracks of an X or a T); -1 alone
   std::vector<Eigen::Vector2d> points;  // crack polyline, or polygon vertices (counter-clockwise)
   std::vector<double> widths;           // crack: width (mm) at each vertex
+  std::vector<double> reflectance;      // crack: interior / surface radiance at each vertex (photometry.h)
   Eigen::Vector2d lo, hi;               // bounding box in surface coordinates (crack: including width)
 
   // Exact measurements.
@@ -38,6 +39,8 @@ struct Defect {
   // Distance (mm) from q to where the defect's edge is: crack, to the centreline minus the local half
   // width; polygon, to the nearest edge. Used to supersample only pixels near an edge.
   double edgeDistance(const Eigen::Vector2d& q) const;
+  // Crack: the interior reflectance at the polyline point nearest q (linear between vertices).
+  double reflectanceAt(const Eigen::Vector2d& q) const;
 };
 
 // Per surface, a uniform grid of the defects near each cell: polygons by their bounding box, cracks only

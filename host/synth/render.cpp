@@ -2,14 +2,45 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
 
 namespace dm::synth {
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-World::World(Scene s, std::vector<Defect> d, std::uint64_t seed)
-    : scene(std::move(s)), defects(std::move(d)), index(scene, defects, 25.0, 15.0), texture(scene, seed) {}
+namespace {
+
+// Interior reflectance along a crack: a base drawn in the photometry's range, varying smoothly along it.
+void drawReflectance(Defect& d, const Photometry& ph, std::mt19937_64& rng) {
+  auto u = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  const double base = u(ph.crackReflectanceMin, ph.crackReflectanceMax);
+  const double lambda = u(100, 400), phase = u(0, 2 * M_PI);
+  d.reflectance.clear();
+  double s = 0;
+  for (std::size_t i = 0; i < d.points.size(); ++i) {
+    if (i > 0) s += (d.points[i] - d.points[i - 1]).norm();
+    const double r = base * (1 + ph.crackReflectanceVariation * std::sin(2 * M_PI * s / lambda + phase));
+    d.reflectance.push_back(std::clamp(r, ph.crackReflectanceMin, ph.crackReflectanceMax));
+  }
+}
+
+std::vector<Defect> withReflectance(std::vector<Defect> defects, const Photometry& ph, std::uint64_t seed) {
+  std::mt19937_64 rng(seed * 0xD1B54A32D192ED03ull + 0x7EF1);
+  for (auto& d : defects)
+    if (d.isCrack() && d.reflectance.size() != d.points.size()) drawReflectance(d, ph, rng);
+  return defects;
+}
+
+}  // namespace
+
+World::World(Scene s, std::vector<Defect> d, std::uint64_t seed, const Photometry& ph)
+    : scene(std::move(s)),
+      defects(withReflectance(std::move(d), ph, seed)),
+      photometry(ph),
+      index(scene, defects, 25.0, 15.0),
+      texture(scene, seed, ph) {}
 
 namespace {
 
@@ -58,7 +89,8 @@ Sample shade(const World& w, const geom::Pose& pose, const Vector3d& centre, con
   const Vector3d n = w.scene.surfaces[hit->surface].normal();
   const double cosI = std::max(0.0, -dir.dot(n));
   const double falloff = std::clamp(std::pow(600.0 / hit->distance, 2), 0.3, 3.0);
-  const double vignette = 0.6 + 0.4 * std::pow(dc.z(), 4);
+  const double v = w.photometry.vignetting;
+  const double vignette = (1 - v) + v * std::pow(dc.z(), 4);
   out.radiance = exposure * vignette * albedo * (0.28 + 0.8 * cosI * falloff);
   return out;
 }
@@ -191,15 +223,24 @@ RgbFrame renderRgb(const World& w, const Sensor& sensor, const RayTable& rays, c
             cv::Vec3f(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
       }
   }
-  // Sensor: gamma, read noise, quantization.
+  // Optics: a Gaussian point spread on the linear radiance (beside the pixel integration done above).
+  const Photometry& ph = w.photometry;
+  cv::Mat radiance(H, W, CV_32FC3);
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const Vector3d& c = rad[static_cast<std::size_t>(v) * W + u];
+      radiance.at<cv::Vec3f>(v, u) = cv::Vec3f(float(c.z()), float(c.y()), float(c.x()));  // BGR order
+    }
+  if (ph.blurSigmaPx > 0) cv::GaussianBlur(radiance, radiance, cv::Size(), ph.blurSigmaPx, ph.blurSigmaPx, cv::BORDER_REFLECT);
+  // Sensor: the transfer curve, read and shot noise, quantization.
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const cv::Vec3f& c = radiance.at<cv::Vec3f>(v, u);
       cv::Vec3b& px = f.bgr.at<cv::Vec3b>(v, u);
       for (int ch = 0; ch < 3; ++ch) {
-        const double lin = std::clamp(c[2 - ch], 0.0, 1.0);  // BGR order
-        const double val =
-            255.0 * std::pow(lin, 1 / 2.2) + 1.2 * hashGauss(seed, static_cast<std::uint64_t>(v) * W + u, ch);
+        const double clean = 255.0 * ph.transfer.encode(c[ch]);
+        const double sigma = ph.readNoiseDn + ph.shotNoise * std::sqrt(clean);
+        const double val = clean + sigma * hashGauss(seed, static_cast<std::uint64_t>(v) * W + u, ch);
         px[ch] = static_cast<std::uint8_t>(std::clamp(std::lround(val), 0l, 255l));
       }
     }

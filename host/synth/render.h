@@ -17,9 +17,12 @@ namespace dm::synth {
 struct World {
   Scene scene;
   std::vector<Defect> defects;
+  Photometry photometry;  // the camera's response and the surfaces' look (photometry.h)
   DefectIndex index;
   Texture texture;
-  World(Scene s, std::vector<Defect> d, std::uint64_t seed);
+  // Cracks without interior reflectances get them drawn from the photometry's range (deterministic per seed).
+  World(Scene s, std::vector<Defect> d, std::uint64_t seed, const Photometry& photometry);
+  World(Scene s, std::vector<Defect> d, std::uint64_t seed) : World(std::move(s), std::move(d), seed, drawPhotometry({}, seed)) {}
 };
 
 // Undistorted normalized ray (x, y) per sample position of a camera; `perPixel` samples per pixel on a
@@ -36,10 +39,12 @@ struct RgbFrame {
                      // covers more than half the pixel, a crack wherever it crosses it
   cv::Mat zbuf;      // CV_32F: camera-frame z (mm) at the pixel centre, 0 where nothing is hit
   cv::Mat surface;   // CV_8U: surface index at the pixel centre, 255 none
-  cv::Mat linear;    // CV_32FC3 (RGB order): linear radiance before gamma and noise, when asked for
+  cv::Mat linear;    // CV_32FC3 (RGB order): linear radiance at the pixels before the optics' blur, the transfer
+                     // curve and noise, when asked for
 };
 
-// `exposure` scales the light; `seed` makes the sensor noise (deterministic, per pixel).
+// `exposure` scales the light; `seed` makes the sensor noise (deterministic, per pixel). The world's photometry
+// gives the vignetting, the optics' blur (a Gaussian on the linear radiance), the transfer curve and the noise.
 RgbFrame renderRgb(const World& world, const Sensor& sensor, const RayTable& rays, const geom::Pose& worldToRgb,
                    double exposure, std::uint64_t seed, bool keepLinear = false);
 

@@ -37,8 +37,24 @@ void writeText(const fs::path& p, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + p.string());
 }
 
-void writeImage(const fs::path& p, const cv::Mat& m) {
-  if (!cv::imwrite(p.string(), m)) throw std::runtime_error("cannot write " + p.string());
+void writeImage(const fs::path& p, const cv::Mat& m, const std::vector<int>& params = {}) {
+  if (!cv::imwrite(p.string(), m, params)) throw std::runtime_error("cannot write " + p.string());
+}
+
+std::string rgbName(const std::string& frame, const Photometry& ph) { return frame + (ph.jpegQuality > 0 ? ".jpg" : ".png"); }
+
+json photometryJson(const Photometry& p) {
+  return {{"transfer", p.transfer.name()},
+          {"blur_sigma_px", p.blurSigmaPx},
+          {"read_noise_dn", p.readNoiseDn},
+          {"shot_noise", p.shotNoise},
+          {"vignetting", p.vignetting},
+          {"exposure_range", {p.exposureMin, p.exposureMax}},
+          {"jpeg_quality", p.jpegQuality},
+          {"tone_range", {p.toneMin, p.toneMax}},
+          {"texture_gain", p.textureGain},
+          {"crack_reflectance_range", {p.crackReflectanceMin, p.crackReflectanceMax}},
+          {"crack_reflectance_variation", p.crackReflectanceVariation}};
 }
 
 json cameraJson(const geom::Camera& c) {
@@ -49,11 +65,11 @@ json cameraJson(const geom::Camera& c) {
 json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // COLMAP text model of the ground-truth poses (mm), FULL_OPENCV camera with COLMAP's corner pixel origin.
-void writeColmapText(const fs::path& dir, const geom::Camera& c, const std::vector<geom::Pose>& poses) {
+void writeColmapText(const fs::path& dir, const geom::Camera& c, const std::vector<geom::Pose>& poses, const Photometry& ph) {
   io::ColmapModel m;
   m.cameras[1] = io::fromCamera(c);
   for (std::size_t i = 0; i < poses.size(); ++i)
-    m.images[static_cast<std::uint32_t>(i + 1)] = {poses[i], 1, frameName(static_cast<int>(i)) + ".png", {}};
+    m.images[static_cast<std::uint32_t>(i + 1)] = {poses[i], 1, rgbName(frameName(static_cast<int>(i)), ph), {}};
   io::writeColmapModel(m, dir, io::ColmapFormat::Text);
 }
 
@@ -73,7 +89,7 @@ std::string tumTrajectory(const std::vector<geom::Pose>& poses, double fps) {
   return s.str();
 }
 
-json gtJson(const SynthOptions& o, const World& w, const Sensor& sensor) {
+json gtJson(const SynthOptions& o, const World& w, const Sensor& sensor, const std::vector<double>& exposure) {
   json j;
   j["format"] = "defectmap-synth-gt";
   j["version"] = 1;
@@ -81,7 +97,8 @@ json gtJson(const SynthOptions& o, const World& w, const Sensor& sensor) {
   j["preset"] = o.preset;
   j["seed"] = o.seed;
   j["trajectory"] = o.trajectory.kind;
-  j["crack_reflectance"] = Texture::kCrackReflectance;
+  j["photometry"] = photometryJson(w.photometry);
+  j["frame_exposure"] = exposure;
   j["depth_noise"] = {{"sigma_base_mm", sensor.noise.baseMm},
                       {"sigma_relative", sensor.noise.relative},
                       {"min_range_mm", sensor.noise.minRangeMm},
@@ -122,7 +139,10 @@ json gtJson(const SynthOptions& o, const World& w, const Sensor& sensor) {
       e["surface_points"].push_back({p.x(), p.y()});
       e["points_3d"].push_back(vec(f.point(p.x(), p.y())));
     }
-    if (df.isCrack()) e["widths_mm"] = df.widths;
+    if (df.isCrack()) {
+      e["widths_mm"] = df.widths;
+      e["interior_reflectance"] = df.reflectance;
+    }
     e["bbox_surface"] = {df.lo.x(), df.lo.y(), df.hi.x(), df.hi.y()};
     json m = {{"area_mm2", df.area}};
     if (df.isCrack()) {
@@ -137,7 +157,7 @@ json gtJson(const SynthOptions& o, const World& w, const Sensor& sensor) {
   return j;
 }
 
-json datasetJson(const SynthOptions& o, const Sensor& s, int frames) {
+json datasetJson(const SynthOptions& o, const Sensor& s, const Photometry& ph, int frames) {
   json j;
   j["format"] = "defectmap-dataset";
   j["version"] = 1;
@@ -148,13 +168,14 @@ json datasetJson(const SynthOptions& o, const Sensor& s, int frames) {
   for (int r = 0; r < 3; ++r) R.push_back({s.depthToRgb.R(r, 0), s.depthToRgb.R(r, 1), s.depthToRgb.R(r, 2)});
   j["depth_to_rgb"] = {{"rotation", R}, {"translation_mm", vec(s.depthToRgb.t)}};
   j["depth_scale_mm"] = 1.0;
+  j["transfer"] = ph.transfer.name();  // the camera's transfer curve, as a dataset states it
   j["class_names"] = kClassNames;
   j["poses"] = {{"format", "colmap_text"}, {"path", "gt_sparse"}};
   j["source"] = {{"generator", "defectmap synth"}, {"preset", o.preset}, {"seed", o.seed}};
   for (int i = 0; i < frames; ++i) {
     const std::string n = frameName(i);
     j["frames"].push_back({{"name", n},
-                           {"rgb", "rgb/" + n + ".png"},
+                           {"rgb", "rgb/" + rgbName(n, ph)},
                            {"depth", "depth/" + n + ".png"},
                            {"masks", "masks/" + n + ".txt"},
                            {"label_map", "masks/" + n + ".png"}});
@@ -196,10 +217,11 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
   Scene scene = makeScene(o.preset);
   auto defects = generateDefects(scene, defaultPlan(o.preset), rng);
   const auto poses = makeTrajectory(scene, o.trajectory, rng);
+  const Photometry photometry = drawPhotometry(o.photometry, o.seed);
   std::vector<double> exposure;
   for (std::size_t i = 0; i < poses.size(); ++i)
-    exposure.push_back(std::uniform_real_distribution<double>(0.85, 1.15)(rng));
-  const World world(std::move(scene), std::move(defects), o.seed);
+    exposure.push_back(std::uniform_real_distribution<double>(photometry.exposureMin, photometry.exposureMax)(rng));
+  const World world(std::move(scene), std::move(defects), o.seed, photometry);
   const Sensor sensor = makeSensor(o);
   const RayTable rgbRays = makeRayTable(sensor.rgb, 1);
   const RayTable depthRays = makeRayTable(sensor.depth, 2);
@@ -222,7 +244,10 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
           const cv::Mat depth = renderDepth(world, sensor, depthRays, poses[i], fseed ^ 0xD3D3);
           const auto dets = simulateDetections(world, sensor.rgb, poses[i], f, o.detector, o.seed, i, &logs[i]);
           const std::string name = frameName(i);
-          writeImage(tmp / "rgb" / (name + ".png"), f.bgr);
+          if (photometry.jpegQuality > 0)
+            writeImage(tmp / "rgb" / rgbName(name, photometry), f.bgr, {cv::IMWRITE_JPEG_QUALITY, photometry.jpegQuality});
+          else
+            writeImage(tmp / "rgb" / rgbName(name, photometry), f.bgr);
           writeImage(tmp / "depth" / (name + ".png"), depth);
           writeImage(tmp / "gt_masks" / (name + ".png"), f.instance);
           writeImage(tmp / "masks" / (name + ".png"), toLabelMap(dets, f.bgr.cols, f.bgr.rows));
@@ -246,8 +271,8 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
     for (auto& t : pool) t.join();
     if (!error.empty()) throw std::runtime_error(error);
 
-    writeText(tmp / "dataset.json", datasetJson(o, sensor, n).dump(2) + "\n");
-    json gt = gtJson(o, world, sensor);
+    writeText(tmp / "dataset.json", datasetJson(o, sensor, photometry, n).dump(2) + "\n");
+    json gt = gtJson(o, world, sensor, exposure);
     const DetectorStats st = detectorStats(static_cast<int>(world.defects.size()), logs);
     gt["detector_stats"] = {
         {"note", "defect-level proxy from the simulator's bookkeeping; the pipeline's eval measures the real figures"},
@@ -261,7 +286,7 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
         {"recall_with_voting", st.recallVote}};
     summaryStats = st;
     writeText(tmp / "gt.json", gt.dump(1) + "\n");
-    writeColmapText(tmp / "gt_sparse", sensor.rgb, poses);
+    writeColmapText(tmp / "gt_sparse", sensor.rgb, poses, photometry);
     writeText(tmp / "gt_trajectory.txt", tumTrajectory(poses, 5.0));
   } catch (...) {
     std::error_code ec;

@@ -1,7 +1,7 @@
 // `defectmap synth`: a synthetic RGB-D inspection dataset with exact ground truth.
 // Output folder (all written under a temporary name, renamed when complete):
 //   dataset.json        both cameras, the depth->RGB extrinsic, depth units, the frame list
-//   rgb/NNNNNN.png      colour images          depth/NNNNNN.png  16-bit depth in mm, 0 = invalid
+//   rgb/NNNNNN.png      colour images (.jpg when the photometry compresses)   depth/NNNNNN.png  16-bit depth (mm)
 //   masks/NNNNNN.txt    simulated detector output, YOLO-seg with confidences (ultralytics save_txt+save_conf)
 //   masks/NNNNNN.png    the same as a class-index label map (0 background, class + 1)
 //   gt_masks/NNNNNN.png 16-bit ground-truth instance map (defect id + 1, 0 none)
@@ -16,6 +16,7 @@
 #include <string>
 
 #include "detector.h"
+#include "photometry.h"
 #include "sensor.h"
 #include "trajectory.h"
 
@@ -30,6 +31,7 @@ struct SynthOptions {
   int rgbSamples = 8;                   // supersampling side near defects and edges
   DetectorOptions detector;
   DepthNoise depthNoise;
+  PhotometryOptions photometry;  // the camera's response and the look of the surfaces (random by default)
   int threads = 0;     // 0: all cores
   bool force = false;  // replace an existing synth output folder
 };

@@ -44,11 +44,11 @@ double valueNoise(double x, double y, std::uint32_t seed) {
   return (a + (b - a) * tx) + ((c + (d - c) * tx) - (a + (b - a) * tx)) * ty;
 }
 
-Texture::Texture(const Scene& scene, std::uint64_t seed)
-    : scene_(scene), seed_(static_cast<std::uint32_t>(seed * 2654435761u + 17)) {
+Texture::Texture(const Scene& scene, std::uint64_t seed, const Photometry& ph)
+    : scene_(scene), seed_(static_cast<std::uint32_t>(seed * 2654435761u + 17)), gain_(ph.textureGain) {
   std::mt19937_64 rng(seed ^ 0x7E57u);
   std::uniform_real_distribution<double> u(0, 1);
-  for (std::size_t i = 0; i < scene.surfaces.size(); ++i) tone_.push_back(0.52 + 0.08 * u(rng));
+  for (std::size_t i = 0; i < scene.surfaces.size(); ++i) tone_.push_back(ph.toneMin + (ph.toneMax - ph.toneMin) * u(rng));
   for (const auto& band : scene.inspected) {
     const Surface& f = scene.surfaces[band.surface];
     // Stains: a few per band, 60-300 mm.
@@ -75,7 +75,9 @@ Texture::Texture(const Scene& scene, std::uint64_t seed)
 
 Vector3d Texture::concrete(int surface, double s, double t) const {
   const std::uint32_t sd = seed_ + 7919u * static_cast<std::uint32_t>(surface);
-  double g = tone_[surface];
+  const double tone = tone_[surface];
+  double g = 0;     // the texture's deviation from the tone, scaled by the scene's texture contrast below
+  double mult = 1;  // dark marks (bug holes, tie holes)
   g += 0.14 * (fbm(s / 600, t / 600, sd, 3) - 0.5);  // mottling
   g += 0.07 * (valueNoise(s / 45, t / 45, sd + 11) - 0.5);
   g += 0.10 * (valueNoise(s / 5, t / 5, sd + 23) - 0.5);      // fine grain
@@ -105,7 +107,7 @@ Vector3d Texture::concrete(int surface, double s, double t) const {
       const double px = (cx + 0.2 + 0.6 * u01(hash3(cx, cy, sd + 59))) * 30,
                    py = (cy + 0.2 + 0.6 * u01(hash3(cx, cy, sd + 61))) * 30;
       const double r = 0.8 + 1.7 * u01(hash3(cx, cy, sd + 67));
-      if ((s - px) * (s - px) + (t - py) * (t - py) < r * r) g *= 0.45;
+      if ((s - px) * (s - px) + (t - py) * (t - py) < r * r) mult *= 0.45;
     }
   }
   const Surface& f = scene_.surfaces[surface];
@@ -116,8 +118,10 @@ Vector3d Texture::concrete(int surface, double s, double t) const {
     else if (js < 3.0 || jt < 3.0)
       g += 0.04;
     const double hs = std::remainder(s - 600, 1200.0), ht = std::remainder(t - 300, 600.0);
-    if (hs * hs + ht * ht < 121) g *= 0.5;
+    if (hs * hs + ht * ht < 121) mult *= 0.5;
   }
+  // Texture contrast: deviations and dark marks scaled together.
+  g = (tone + gain_ * g) * std::max(0.1, 1 - gain_ * (1 - mult));
   Vector3d c = g * Vector3d(1.02, 1.0, 0.95);
   for (const Distractor& d : distractors_) {
     if (d.kind != Distractor::Stain || d.surface != surface) continue;
@@ -138,8 +142,8 @@ Vector3d Texture::withDefect(const Vector3d& base, const Defect& d, int surface,
   const double n3 = valueNoise(s / 3, t / 3, sd), n12 = valueNoise(s / 12, t / 12, sd + 1);
   Vector3d c = base;
   switch (d.cls) {
-    case 0:  // crack: a dark gap
-      return base * kCrackReflectance;
+    case 0:  // crack: a dark gap reflecting a fraction of the concrete around it, varying along the crack
+      return base * d.reflectanceAt(Vector2d(s, t));
     case 1:  // detachment: a lighter, smoother skin
       return (0.5 * base + 0.5 * Vector3d::Constant(0.62 + 0.05 * n12)).cwiseMin(1.0);
     case 2:  // spalling: darker, rough

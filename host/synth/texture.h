@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "defects.h"
+#include "photometry.h"
 #include "scene.h"
 
 namespace dm::synth {
@@ -29,19 +30,18 @@ struct Distractor {
 
 class Texture {
  public:
-  Texture(const Scene& scene, std::uint64_t seed);
+  Texture(const Scene& scene, std::uint64_t seed, const Photometry& photometry);
   // Concrete albedo without defects.
   Eigen::Vector3d concrete(int surface, double s, double t) const;
   // The albedo with defect `d` applied at (s, t) (which lies inside d).
   Eigen::Vector3d withDefect(const Eigen::Vector3d& base, const Defect& d, int surface, double s, double t) const;
   const std::vector<Distractor>& distractors() const { return distractors_; }
-  // Crack interiors reflect this fraction of the surrounding concrete (a dark gap); written to gt.json.
-  static constexpr double kCrackReflectance = 0.22;
 
  private:
   const Scene& scene_;
   std::uint32_t seed_;
   std::vector<double> tone_;  // per surface
+  double gain_ = 1;           // texture contrast
   std::vector<Distractor> distractors_;
 };
 

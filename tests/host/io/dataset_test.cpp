@@ -143,6 +143,21 @@ TEST_CASE("the synthetic dataset loads with its known poses", "[io][dataset][syn
   j["frames"][2]["depth"] = "depth/missing.png";
   write(dir / "bad2.json", j.dump());
   CHECK(errorOf([&] { io::loadDataset(dir / "bad2.json"); }).find("frames[2].depth") != std::string::npos);
+  j["frames"][2]["depth"] = "depth/000002.png";
+  // The images' transfer curve: sRGB unless stated; a bad one is named.
+  CHECK(j.contains("transfer"));  // the generator states the curve it drew
+  j.erase("transfer");
+  write(dir / "srgb.json", j.dump());
+  CHECK(io::loadDataset(dir / "srgb.json").transfer.kind == TransferCurve::Srgb);
+  j["transfer"] = "gamma:1.9";
+  write(dir / "gamma.json", j.dump());
+  CHECK(io::loadDataset(dir / "gamma.json").transfer.gamma == Approx(1.9));
+  j["transfer"] = "log";
+  write(dir / "bad3.json", j.dump());
+  const auto e3 = errorOf([&] { io::loadDataset(dir / "bad3.json"); });
+  CHECK(e3.find("bad3.json") != std::string::npos);
+  CHECK(e3.find("transfer") != std::string::npos);
+  CHECK(e3.find("'log'") != std::string::npos);
   fs::remove_all(dir);
 }
 

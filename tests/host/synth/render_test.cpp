@@ -121,6 +121,7 @@ TEST_CASE("a crack thinner than a pixel darkens its pixels by its coverage", "[s
     d.cls = 0;
     d.points = {{1990, 1850}, {2016, 2150}};
     d.widths = {width, width};
+    d.reflectance = {0.3, 0.3};  // this test's own crack interior
     measure(d);
     return std::vector<Defect>{d};
   };
@@ -133,7 +134,7 @@ TEST_CASE("a crack thinner than a pixel darkens its pixels by its coverage", "[s
   const RgbFrame b = renderRgb(without, sensor, rays, pose, 1.0, 1, true);
   const double footprint = 600.0 / sensor.rgb.fx;              // mm per pixel on the wall
   const double dirCos = (Vector2d(26, 300).normalized()).y();  // a row cuts the crack at width / cos
-  const double expected = 0.3 / dirCos / footprint * (1 - Texture::kCrackReflectance);
+  const double expected = 0.3 / dirCos / footprint * (1 - 0.3);
   double total = 0;
   int rows = 0;
   for (int v = 216 - 80; v <= 216 + 80; ++v) {
