@@ -33,7 +33,9 @@ add_library(defectmap_host STATIC
   io/dataset.cpp
   quantify/surface_sampler.cpp
   quantify/skeleton.cpp
+  quantify/crack_profile.cpp
   quantify/crack.cpp
+  quantify/crack_width.cpp
   quantify/crack_points.cpp
   quantify/area.cpp
   quantify/grades.cpp

@@ -32,6 +32,7 @@ add_executable(defectmap_tests
   host/io/colmap_model_test.cpp
   host/io/dataset_test.cpp
   host/quantify/crack_test.cpp
+  host/quantify/crack_profile_test.cpp
   host/quantify/area_test.cpp
   host/run/pipeline_test.cpp
   host/run/resume_test.cpp
@@ -76,3 +77,9 @@ add_test(NAME demo_ifc_parses COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/support/i
 add_test(NAME demo_eval COMMAND $<TARGET_FILE:defectmap> eval --gt ${DEMO_DIR}/scene/gt.json --pred ${DEMO_DIR}/run/defects.json)
 set_tests_properties(demo_defects_schema demo_ifc_parses demo_eval PROPERTIES FIXTURES_REQUIRED demo)
 set_tests_properties(demo_eval PROPERTIES PASS_REGULAR_EXPRESSION "detection: 13 ground truth")
+
+# Every real RGB-D sequence in shared/data, run with the classical detector: all measurements finite and
+# physically possible, defects.json valid (skipped where shared/data is missing).
+add_test(NAME real_sequences_classical COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/real_sequences.py
+  $<TARGET_FILE:defectmap> ${CMAKE_SOURCE_DIR}/host/report/defects.schema.json ${CMAKE_SOURCE_DIR}/../shared/data)
+set_tests_properties(real_sequences_classical PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

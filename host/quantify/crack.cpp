@@ -1,9 +1,11 @@
 #include "crack.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 
 #include "skeleton.h"
@@ -21,24 +23,6 @@ double median(std::vector<double> v) {
   const auto mid = v.begin() + v.size() / 2;
   std::nth_element(v.begin(), mid, v.end());
   return *mid;
-}
-
-
-// An image window at `origin` of the full image, sampled in full-image coordinates.
-struct Window {
-  cv::Mat img;
-  cv::Point origin;
-};
-
-float bilinear(const Window& w, double xf, double yf) {
-  const cv::Mat& img = w.img;
-  const double x = xf - w.origin.x, y = yf - w.origin.y;
-  if (x < 0 || y < 0 || x > img.cols - 1 || y > img.rows - 1) return NAN;
-  const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
-  const double fx = x - x0, fy = y - y0;
-  const float* r0 = img.ptr<float>(y0);
-  const float* r1 = img.ptr<float>(y0 + 1);
-  return static_cast<float>((r0[x0] * (1 - fx) + r0[x0 + 1] * fx) * (1 - fy) + (r1[x0] * (1 - fx) + r1[x0 + 1] * fx) * fy);
 }
 
 bool inside(const cv::Mat& region, double x, double y) {
@@ -64,17 +48,212 @@ std::vector<Vector2d> smoothChain(const std::vector<cv::Point>& px, double sigma
   return out;
 }
 
-constexpr double kMaxHalfWidth = 200;  // px: a profile's walk to the mask's edge stops here
+// The mask's edges along the normal from a skeleton point: (minus side, plus side) in px.
+std::pair<double, double> maskExtent(const cv::Mat& region, const Vector2d& p, const Vector2d& n) {
+  double e[2];
+  for (int side = 0; side < 2; ++side) {
+    const double sg = side ? 1 : -1;
+    double s = 0;
+    while (s < 200 && inside(region, p.x() + sg * (s + 0.25) * n.x(), p.y() + sg * (s + 0.25) * n.y())) s += 0.25;
+    e[side] = s + 0.125;
+  }
+  return {e[0], e[1]};
+}
 
-struct Profile {
-  double deficitPx = 0;  // ∫ (b - I) / b ds, px
-  double minRatio = 1;   // darkest 1-px average / b
-  double maskPx = 0;     // mask edge-to-edge width, px
-  double mmPerPx = 0;    // surface mm per pixel along the profile
-  double noise = 0;      // background sigma / b (per pixel)
-  std::size_t order = 0; // position along its chain (for the running median)
-  int chain = 0;
+void moments(const cv::Mat& region, CrackMeasurement& m) {
+  const cv::Moments mo = cv::moments(region, true);
+  if (mo.m00 <= 0) return;
+  const double mu20 = mo.mu20 / mo.m00, mu02 = mo.mu02 / mo.m00, mu11 = mo.mu11 / mo.m00;
+  double deg = 0.5 * std::atan2(2 * mu11, mu20 - mu02) * 180.0 / M_PI;
+  m.orientationDeg = deg < 0 ? deg + 180 : deg;
+  const double common = std::sqrt(4 * mu11 * mu11 + (mu20 - mu02) * (mu20 - mu02));
+  const double l1 = 0.5 * (mu20 + mu02 + common), l2 = 0.5 * (mu20 + mu02 - common);
+  m.eccentricity = l1 > 0 ? std::sqrt(std::max(0.0, 1 - l2 / l1)) : 0;
+  cv::HuMoments(mo, m.hu);
+}
+
+// One chain's points on the surface: the plane around each (refitted every few pixels) and the point on it.
+struct ChainSurface {
+  std::vector<std::optional<LocalPlane>> planes;
+  std::vector<std::optional<Vector3d>> points;
 };
+ChainSurface onSurface(const SurfaceSampler& sampler, const std::vector<Vector2d>& pts) {
+  ChainSurface cs{std::vector<std::optional<LocalPlane>>(pts.size()), std::vector<std::optional<Vector3d>>(pts.size())};
+  std::optional<LocalPlane> plane;
+  std::size_t planeAt = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!plane || i >= planeAt + 6) {  // refit every few pixels
+      plane = sampler.planeAt(pts[i]);
+      planeAt = i;
+    }
+    cs.planes[i] = plane;
+    if (plane) cs.points[i] = sampler.pointAt(pts[i], *plane);
+  }
+  return cs;
+}
+
+// Running median of a series along a chain (over 13 profiles).
+std::vector<double> smoothOffsets(const std::vector<double>& raw) {
+  std::vector<double> out(raw.size());
+  const int h = 6;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    std::vector<double> w;
+    for (int k = -h; k <= h; ++k) {
+      const long j = static_cast<long>(i) + k;
+      if (j >= 0 && j < static_cast<long>(raw.size())) w.push_back(raw[j]);
+    }
+    out[i] = median(w);
+  }
+  return out;
+}
+
+// A profile's place on a chain: where it crosses the crack, in which direction, on which local plane.
+struct Track {
+  std::size_t order;
+  Vector2d centre, normal;
+  LocalPlane plane;
+  std::optional<ProfileSamples> samples;
+  double maskPx = 0;
+  double maskMinus = 0, maskPlus = 0;  // the mask's edges along the normal from the centre (px)
+};
+
+// Normals across the line through the tracks' centres (a line fitted over a dozen neighbours): the mask's own
+// skeleton wanders with its outline, and a profile crossing the crack at an angle sees it 1/cos wider.
+void refineNormals(std::vector<Track>& tracks, int h) {
+  std::vector<Vector2d> normals(tracks.size());
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    Vector2d mean = Vector2d::Zero();
+    int n = 0;
+    for (int k = -h; k <= h; ++k) {
+      const long j = static_cast<long>(i) + k;
+      if (j >= 0 && j < static_cast<long>(tracks.size())) mean += tracks[j].centre, ++n;
+    }
+    mean /= n;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (int k = -h; k <= h; ++k) {
+      const long j = static_cast<long>(i) + k;
+      if (j >= 0 && j < static_cast<long>(tracks.size())) cov += (tracks[j].centre - mean) * (tracks[j].centre - mean).transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+    const Vector2d t = es.eigenvectors().col(1);
+    Vector2d nrm(-t.y(), t.x());
+    if (nrm.dot(tracks[i].normal) < 0) nrm = -nrm;
+    normals[i] = n >= 5 ? nrm : tracks[i].normal;
+  }
+  for (std::size_t i = 0; i < tracks.size(); ++i) tracks[i].normal = normals[i];
+}
+
+// Samples every track along its normal, finds the crack's darkest offsets, smooths them along the chain and
+// moves the centres onto the crack. Tracks whose profile leaves the image are dropped.
+std::vector<double> centreTracks(const cv::Mat& region, const LinearImage& img, std::vector<Track>& tracks) {
+  std::vector<Track> kept;
+  std::vector<double> raw;
+  for (auto& t : tracks) {
+    const auto [dm, dp] = maskExtent(region, t.centre, t.normal);
+    t.maskPx = dm + dp + 0.25;
+    t.maskMinus = dm, t.maskPlus = dp;
+    t.samples = sampleProfile(img, t.centre, t.normal, std::max(dm, dp));
+    if (!t.samples) continue;
+    raw.push_back(darkestOffset(*t.samples));
+    kept.push_back(std::move(t));
+  }
+  tracks = std::move(kept);
+  // A crack's darkest points, profile after profile, stay within a pixel or so of each other; a crack too faint
+  // to show leaves them scattered over the texture, and following their median would follow dark texture (and
+  // take it in): there, the mask's own centre line is where to look.
+  std::vector<double> smooth = smoothOffsets(raw), spread(raw.size());
+  for (std::size_t i = 0; i < raw.size(); ++i) spread[i] = std::abs(raw[i] - smooth[i]);
+  spread = smoothOffsets(spread);
+  for (std::size_t i = 0; i < raw.size(); ++i)
+    if (spread[i] > 1.0) smooth[i] = 0;
+  return smooth;
+}
+
+// The half-depth width as a chain's profiles (from `first` on) run; profiles too faint to show any shape keep no
+// samples.
+void alongChain(std::vector<ViewProfile>& ps, std::size_t first) {
+  std::vector<double> w, d;
+  for (std::size_t k = first; k < ps.size(); ++k) w.push_back(ps[k].profile.fwhmPx), d.push_back(ps[k].profile.deficitPx);
+  w = smoothOffsets(w);
+  d = smoothOffsets(d);
+  for (std::size_t k = first; k < ps.size(); ++k) {
+    CrackProfile& p = ps[k].profile;
+    p.fwhmAlongPx = w[k - first];
+    p.deficitAlongPx = d[k - first];
+    if (p.fwhmAlongPx < 1.0 || !(p.deficitPx > 0)) p.s.clear(), p.v.clear();
+  }
+}
+
+// Where a profile would measure a second crack too: other cracks' pixels, and this crack's own junctions.
+struct Crossings {
+  const cv::Mat& others;
+  const std::vector<cv::Point>& junctions;
+  bool hit(const Vector2d& c, const Vector2d& n, double half) const {
+    for (const auto& j : junctions)
+      if ((Vector2d(j.x, j.y) - c).norm() <= half + 2) return true;
+    if (others.empty()) return false;
+    for (double s = -half; s <= half; s += 0.5) {
+      const int x = static_cast<int>(std::lround(c.x() + s * n.x())), y = static_cast<int>(std::lround(c.y() + s * n.y()));
+      if (x >= 0 && y >= 0 && x < others.cols && y < others.rows && others.at<uchar>(y, x)) return true;
+    }
+    return false;
+  }
+};
+
+// The chain's profiles: every profileStepPx along the skeleton, put onto the crack and across it (twice), measured.
+void chainProfiles(const cv::Mat& region, const LinearImage& img, const SurfaceSampler& sampler,
+                   const std::vector<Vector2d>& pts, const ChainSurface& cs, int chain, const CrackOptions& o,
+                   const Crossings& crossings, CrackMeasurement& m) {
+  std::vector<Track> tracks;
+  const std::size_t step = static_cast<std::size_t>(std::max(1.0, std::round(o.profileStepPx)));
+  for (std::size_t i = 0; i < pts.size(); i += step) {
+    if (!cs.planes[i] || !cs.points[i]) continue;
+    const std::size_t a = i >= 2 ? i - 2 : 0, b = std::min(pts.size() - 1, i + 2);
+    Vector2d t = pts[b] - pts[a];
+    if (t.norm() < 1e-6) continue;
+    t.normalize();
+    tracks.push_back({i, pts[i], Vector2d(-t.y(), t.x()), *cs.planes[i], std::nullopt, 0});
+  }
+  const std::size_t first = m.profiles.size();
+  // The profiles stay on the mask's centre line: moved onto each stretch's darkest line they would follow dark
+  // texture as readily as the crack, and take it in (on a crack of a few tenths of a millimetre, about as much
+  // as the crack itself). The crack's own line serves its half-depth width and plateau only.
+  refineNormals(tracks, 6);  // across the line through a dozen neighbours: the skeleton wanders with its outline
+  const std::vector<double> offsets = centreTracks(region, img, tracks);
+  for (std::size_t k = 0; k < tracks.size(); ++k) {
+    const Track& t = tracks[k];
+    const Vector2d c = t.centre + offsets[k] * t.normal;
+    const auto p = sampler.pointAt(c, t.plane), p1 = sampler.pointAt(c + t.normal, t.plane),
+               p0 = sampler.pointAt(c - t.normal, t.plane);
+    if (!p || !p1 || !p0) continue;
+    // The window: the mask's edges, widened by the blur's reach (which also covers a mask 3 px too narrow).
+    // Not the dark extent: a window drawn to darkness takes in dark texture beside a faint crack.
+    const double margin = blurMarginPx();
+    const double lo = -t.maskMinus - margin, hi = t.maskPlus + margin;
+    if (crossings.hit(t.centre + 0.5 * (lo + hi) * t.normal, t.normal, 0.5 * (hi - lo))) continue;
+    auto pr = measureAt(*t.samples, std::clamp(offsets[k], lo + 1, hi - 1), lo, hi);
+    if (!pr) continue;
+    pr->maskPx = t.maskPx;
+    m.profiles.push_back({std::move(*pr), *p, (*p1 - *p0).norm() / 2, chain, t.order});
+  }
+  alongChain(m.profiles, first);
+}
+
+// The 95th percentile of a series averaged over ~10 mm windows within each chain.
+double windowMax(const std::vector<ViewProfile>& ps, const std::vector<double>& v, double pxMm) {
+  if (v.empty()) return 0;
+  const int half = std::max(1, static_cast<int>(std::ceil(5.0 / (2.0 * std::max(0.05, pxMm)))));
+  std::vector<double> smoothed;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    double sum = 0;
+    int cnt = 0;
+    for (std::size_t k = (i >= std::size_t(half) ? i - half : 0); k <= std::min(v.size() - 1, i + half); ++k)
+      if (ps[k].chain == ps[i].chain) sum += v[k], ++cnt;
+    smoothed.push_back(sum / cnt);
+  }
+  std::sort(smoothed.begin(), smoothed.end());
+  return smoothed[static_cast<std::size_t>(0.95 * (smoothed.size() - 1))];
+}
 
 }  // namespace
 
@@ -82,50 +261,27 @@ void CrackOptions::check() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument("quantify." + m); };
   if (!(spurFactor >= 0) || !std::isfinite(spurFactor)) fail("spur_factor must be >= 0");
   if (!(smoothPx >= 0) || !std::isfinite(smoothPx)) fail("skeleton smoothing must be >= 0 px");
-  if (!(interiorReflectance > 0 && interiorReflectance < 1)) fail("crack_interior_reflectance must be in (0, 1)");
-  if (!(gamma > 0) || !std::isfinite(gamma)) fail("gamma must be > 0");
+  if (!(fallbackReflectance > 0 && fallbackReflectance < 1)) fail("crack_interior_reflectance must be in (0, 1)");
+  if (!(profileStepPx >= 1 && profileStepPx <= 64)) fail("profile step must be from 1 to 64 px");
   if (planeRadiusPx < 1) fail("plane radius must be >= 1 px");
 }
 
 CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const geom::Camera& camera,
                               std::span<const float> depth, std::span<const float> sx, std::span<const float> sy,
-                              const CrackOptions& o, std::span<const iface::vec2> rays) {
+                              const CrackOptions& o, std::span<const iface::vec2> rays, const cv::Mat& others) {
   const std::size_t n = std::size_t(camera.width) * camera.height;
   if (region.cols != camera.width || region.rows != camera.height || region.type() != CV_8UC1 || bgr.size() != region.size() ||
       bgr.type() != CV_8UC3 || depth.size() != n || sx.size() != n || sy.size() != n)
     throw std::invalid_argument("measureCrack: region, image, depth and scale maps must match the camera's size");
   CrackMeasurement m;
-  // Linear luminance, around the region only: a profile reaches at most kMaxHalfWidth + 6 px beyond the
-  // skeleton, so the window is the region's box widened by more than that (the whole image where it is cut).
-  constexpr int kWindowMargin = 210;
-  cv::Rect roi = cv::boundingRect(region);
-  roi = cv::Rect(roi.x - kWindowMargin, roi.y - kWindowMargin, roi.width + 2 * kWindowMargin, roi.height + 2 * kWindowMargin) &
-        cv::Rect(0, 0, bgr.cols, bgr.rows);
-  float lut[256];
-  for (int v = 0; v < 256; ++v) lut[v] = static_cast<float>(std::pow(v / 255.0, o.gamma));
-  Window grey{cv::Mat(roi.size(), CV_32F), roi.tl()};
-  for (int y = 0; y < roi.height; ++y)
-    for (int x = 0; x < roi.width; ++x) {
-      const auto& p = bgr.at<cv::Vec3b>(y + roi.y, x + roi.x);
-      grey.img.at<float>(y, x) = (lut[p[0]] + lut[p[1]] + lut[p[2]]) / 3.0f;
-    }
-
-  // Moments and orientation.
-  const cv::Moments mo = cv::moments(region, true);
-  if (mo.m00 > 0) {
-    const double mu20 = mo.mu20 / mo.m00, mu02 = mo.mu02 / mo.m00, mu11 = mo.mu11 / mo.m00;
-    m.orientationDeg = 0.5 * std::atan2(2 * mu11, mu20 - mu02) * 180.0 / M_PI;
-    const double common = std::sqrt(4 * mu11 * mu11 + (mu20 - mu02) * (mu20 - mu02));
-    const double l1 = 0.5 * (mu20 + mu02 + common), l2 = 0.5 * (mu20 + mu02 - common);
-    m.eccentricity = l1 > 0 ? std::sqrt(std::max(0.0, 1 - l2 / l1)) : 0;
-    cv::HuMoments(mo, m.hu);
-  }
-
+  const LinearImage img(bgr, o.transfer.decodeTable());
+  moments(region, m);
   const Skeleton sk = skeletonize(region, o.spurFactor);
   m.prunedSpurs = sk.prunedSpurs;
   const SurfaceSampler sampler(camera, depth, o.planeRadiusPx, rays);
-  std::vector<Profile> profiles;
-  std::vector<double> pixelSizes, depths;
+  std::vector<cv::Point> junctions;
+  for (std::size_t k = 0; k < sk.nodes.size(); ++k)
+    if (sk.nodeDegree[k] >= 3) junctions.push_back(sk.nodes[k]);
   std::vector<std::pair<int, Vector3d>> nodePoints;  // node -> surface point
   double length = 0, lengthMap = 0;
   for (std::size_t ci = 0; ci < sk.chains.size(); ++ci) {
@@ -134,86 +290,19 @@ CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const g
     ++m.branches;
     m.skeletonPixels += static_cast<int>(chain.pixels.size());
     const auto pts = smoothChain(chain.pixels, o.smoothPx);
-    std::optional<LocalPlane> plane;
-    std::size_t planeAt = 0;
-    std::vector<std::optional<Vector3d>> surf(pts.size());
-    std::vector<std::optional<LocalPlane>> planes(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      if (!plane || i >= planeAt + 6) {  // refit every few pixels
-        plane = sampler.planeAt(pts[i]);
-        planeAt = i;
-      }
-      planes[i] = plane;
-      if (plane) surf[i] = sampler.pointAt(pts[i], *plane);
-    }
+    const ChainSurface cs = onSurface(sampler, pts);
     for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-      if (surf[i] && surf[i + 1]) length += (*surf[i + 1] - *surf[i]).norm();
+      if (cs.points[i] && cs.points[i + 1]) length += (*cs.points[i + 1] - *cs.points[i]).norm();
       const Vector2d d = pts[i + 1] - pts[i];
       const int u = std::clamp(static_cast<int>(std::lround(0.5 * (pts[i].x() + pts[i + 1].x()))), 0, camera.width - 1);
       const int v = std::clamp(static_cast<int>(std::lround(0.5 * (pts[i].y() + pts[i + 1].y()))), 0, camera.height - 1);
       const float a = sx[std::size_t(v) * camera.width + u], b = sy[std::size_t(v) * camera.width + u];
       if (std::isfinite(a) && std::isfinite(b)) lengthMap += std::hypot(d.x() * a, d.y() * b);
     }
-    if (chain.nodeA >= 0 && surf.front()) nodePoints.push_back({chain.nodeA, *surf.front()});
-    if (chain.nodeB >= 0 && surf.back()) nodePoints.push_back({chain.nodeB, *surf.back()});
-    // Profiles across the crack every other skeleton pixel.
-    for (std::size_t i = 0; i < pts.size(); i += 2) {
-      if (!planes[i] || !surf[i]) continue;
-      const std::size_t a = i >= 2 ? i - 2 : 0, b = std::min(pts.size() - 1, i + 2);
-      Vector2d t = pts[b] - pts[a];
-      if (t.norm() < 1e-6) continue;
-      t.normalize();
-      const Vector2d nrm(-t.y(), t.x());
-      const auto p1 = sampler.pointAt(pts[i] + nrm, *planes[i]), p0 = sampler.pointAt(pts[i] - nrm, *planes[i]);
-      if (!p1 || !p0) continue;
-      Profile pr;
-      pr.mmPerPx = (*p1 - *p0).norm() / 2;
-      pr.order = i;
-      pr.chain = static_cast<int>(ci);
-      double dPlus = 0, dMinus = 0;
-      for (int side = -1; side <= 1; side += 2) {
-        double s = 0;
-        while (s < kMaxHalfWidth && inside(region, pts[i].x() + side * (s + 0.25) * nrm.x(), pts[i].y() + side * (s + 0.25) * nrm.y()))
-          s += 0.25;
-        (side > 0 ? dPlus : dMinus) = s + 0.125 + (s == 0 ? 0.0 : 0.0);
-      }
-      pr.maskPx = dPlus + dMinus + 0.25;
-      const double inner = std::max(dPlus, dMinus) + 1.5, outer = inner + 4;
-      std::vector<double> bg;
-      std::vector<std::pair<double, double>> centre;  // (s, value)
-      for (double s = -outer; s <= outer + 1e-9; s += 0.25) {
-        const float v = bilinear(grey, pts[i].x() + s * nrm.x(), pts[i].y() + s * nrm.y());
-        if (!std::isfinite(v)) continue;
-        const bool inRegion = inside(region, pts[i].x() + s * nrm.x(), pts[i].y() + s * nrm.y());
-        if (std::abs(s) > inner && !inRegion) bg.push_back(v);
-        else if (std::abs(s) <= inner) centre.push_back({s, v});
-      }
-      if (bg.size() < 12 || centre.size() < 4) continue;
-      // The mean, not the median: the texture's dark pores and marks skew it, and the deficit integrates the
-      // difference from the surface's expected radiance over several pixels.
-      const double bgLevel = std::accumulate(bg.begin(), bg.end(), 0.0) / bg.size();
-      if (!(bgLevel > 1e-4)) continue;
-      std::vector<double> dev;
-      const double bgMedian = median(bg);
-      for (double v : bg) dev.push_back(std::abs(v - bgMedian));
-      pr.noise = 1.4826 * median(dev) / bgLevel;
-      double deficit = 0, darkest = 1e9;
-      for (std::size_t k = 0; k < centre.size(); ++k) {
-        deficit += (bgLevel - centre[k].second) * 0.25;
-        if (k + 3 < centre.size()) {
-          double avg = 0;
-          for (int q = 0; q < 4; ++q) avg += centre[k + q].second;
-          darkest = std::min(darkest, avg / 4);
-        }
-      }
-      pr.deficitPx = deficit / bgLevel;
-      pr.minRatio = darkest / bgLevel;
-      profiles.push_back(pr);
-      pixelSizes.push_back(pr.mmPerPx);
-      depths.push_back(surf[i]->z());
-    }
+    if (chain.nodeA >= 0 && cs.points.front()) nodePoints.push_back({chain.nodeA, *cs.points.front()});
+    if (chain.nodeB >= 0 && cs.points.back()) nodePoints.push_back({chain.nodeB, *cs.points.back()});
+    chainProfiles(region, img, sampler, pts, cs, static_cast<int>(ci), o, Crossings{others, junctions}, m);
   }
-  m.profiles = static_cast<int>(profiles.size());
   m.length.value = length;
   m.lengthScaleMap.value = lengthMap;
   // End-to-end: the farthest pair of free ends (or of any nodes when the skeleton is a loop).
@@ -231,51 +320,11 @@ CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const g
       for (std::size_t k = i + 1; k < ends.size(); ++k) best = std::max(best, (ends[i] - ends[k]).norm());
     m.endToEnd.value = best;
   }
-  if (profiles.empty()) return m;
-  m.pixelSizeMm = median(pixelSizes);
+  if (m.profiles.empty()) return m;
+  std::vector<double> px, depths;
+  for (const auto& p : m.profiles) px.push_back(p.mmPerPx), depths.push_back(p.point.z());
+  m.pixelSizeMm = median(px);
   m.meanDepthMm = median(depths);
-
-  // Interior reflectance: a crack wide enough to have fully covered pixels shows it at its darkest; a thinner
-  // one cannot, and the configured value is used.
-  std::vector<double> wideMins;
-  for (const auto& p : profiles)  // at least 3 px wide by the configured contrast: fully covered pixels
-    if (p.deficitPx / (1 - o.interiorReflectance) >= 3.0) wideMins.push_back(p.minRatio);
-  double rho = o.interiorReflectance, rhoSigma = 0.08;
-  if (wideMins.size() >= 8) {
-    rho = std::clamp(median(wideMins), 0.02, 0.8);
-    rhoSigma = 0.03;
-    m.reflectanceMeasured = true;
-  }
-  m.reflectance = rho;
-
-  std::vector<double> w, wm;
-  std::vector<double> noise;
-  for (const auto& p : profiles) {
-    w.push_back(p.deficitPx / (1 - rho) * p.mmPerPx);  // signed: noise averages out
-    wm.push_back(p.maskPx * p.mmPerPx);
-    noise.push_back(p.noise);
-  }
-  // Maxima of the width averaged over ~10 mm of crack (single profiles are noisy), 95th percentile: a crossing
-  // crack or a junction widens a few profiles beyond this crack's own width.
-  const int half = std::max(1, static_cast<int>(std::ceil(5.0 / (2.0 * std::max(0.05, m.pixelSizeMm)))));
-  auto windowMax = [&](const std::vector<double>& v) {
-    std::vector<double> smoothed;
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      double sum = 0;
-      int cnt = 0;
-      for (std::size_t k = (i >= std::size_t(half) ? i - half : 0); k <= std::min(v.size() - 1, i + half); ++k)
-        if (profiles[k].chain == profiles[i].chain) sum += v[k], ++cnt;
-      smoothed.push_back(sum / cnt);
-    }
-    std::sort(smoothed.begin(), smoothed.end());
-    return smoothed[static_cast<std::size_t>(0.95 * (smoothed.size() - 1))];
-  };
-  const double windowN = 2.0 * half + 1;
-  const double px = m.pixelSizeMm;
-  const double nProfiles = static_cast<double>(profiles.size());
-  // One profile's width noise: the background noise over the ~ (mask width + 3) pixels integrated, in px.
-  const double sigmaPix = median(noise);
-  const double sigmaSinglePx = sigmaPix * std::sqrt(median(wm) / px + 3.0) / (1 - rho);
   const double depthRel = (o.depthSigmaBaseMm + o.depthSigmaRel * m.meanDepthMm) / std::max(1.0, m.meanDepthMm);
   const double scaleRel = std::hypot(0.01, depthRel);  // plane fit and calibration
   auto combine = [](std::initializer_list<double> terms) {
@@ -283,22 +332,16 @@ CrackMeasurement measureCrack(const cv::Mat& region, const cv::Mat& bgr, const g
     for (double t : terms) s += t * t;
     return 2.0 * std::sqrt(s);
   };
-  const double meanW = std::accumulate(w.begin(), w.end(), 0.0) / nProfiles;
-  m.meanWidth.value = std::max(0.0, meanW);
-  m.meanWidth.uncertainty = combine({sigmaSinglePx * px / std::sqrt(nProfiles / 2), meanW * rhoSigma / (1 - rho),
-                                     meanW * scaleRel, 0.05 * px});
-  m.maxWidth.value = windowMax(w);
-  m.maxWidth.uncertainty = combine({2 * sigmaSinglePx * px / std::sqrt(windowN), m.maxWidth.value * rhoSigma / (1 - rho),
-                                    m.maxWidth.value * scaleRel, 0.1 * px});
-  m.meanWidthMask.value = std::accumulate(wm.begin(), wm.end(), 0.0) / nProfiles;
-  m.meanWidthMask.uncertainty = combine({0.5 * px, m.meanWidthMask.value * scaleRel});
-  m.maxWidthMask.value = windowMax(wm);
-  m.maxWidthMask.uncertainty = combine({0.7 * px, m.maxWidthMask.value * scaleRel});
-  m.resolutionLimitMm = std::max(2 * sigmaSinglePx, 0.1) * px;
-  m.belowResolution = meanW < m.resolutionLimitMm;
-  m.length.uncertainty = combine({length * scaleRel, 1.5 * px, 0.01 * length});
-  m.endToEnd.uncertainty = combine({m.endToEnd.value * scaleRel, 1.5 * px});
-  m.lengthScaleMap.uncertainty = combine({lengthMap * scaleRel, 1.5 * px, 0.01 * lengthMap});
+  const double pxMm = m.pixelSizeMm;
+  std::vector<double> wm;
+  for (const auto& p : m.profiles) wm.push_back(p.profile.maskPx * p.mmPerPx);
+  m.meanWidthMask.value = std::accumulate(wm.begin(), wm.end(), 0.0) / wm.size();
+  m.meanWidthMask.uncertainty = combine({0.5 * pxMm, m.meanWidthMask.value * scaleRel});
+  m.maxWidthMask.value = windowMax(m.profiles, wm, pxMm);
+  m.maxWidthMask.uncertainty = combine({0.7 * pxMm, m.maxWidthMask.value * scaleRel});
+  m.length.uncertainty = combine({length * scaleRel, 1.5 * pxMm, 0.01 * length});
+  m.endToEnd.uncertainty = combine({m.endToEnd.value * scaleRel, 1.5 * pxMm});
+  m.lengthScaleMap.uncertainty = combine({lengthMap * scaleRel, 1.5 * pxMm, 0.01 * lengthMap});
   return m;
 }
 

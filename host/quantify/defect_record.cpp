@@ -3,14 +3,14 @@
 #include <algorithm>
 #include <map>
 
+#include "core/classes.h"
+
 namespace dm::quantify {
 
 std::vector<Value> crackValues(const CrackMeasurement& m) {
   return {{"length_mm", m.length.value, m.length.uncertainty, "mm"},
           {"end_to_end_mm", m.endToEnd.value, m.endToEnd.uncertainty, "mm"},
           {"length_scale_map_mm", m.lengthScaleMap.value, m.lengthScaleMap.uncertainty, "mm"},
-          {"mean_width_mm", m.meanWidth.value, m.meanWidth.uncertainty, "mm"},
-          {"max_width_mm", m.maxWidth.value, m.maxWidth.uncertainty, "mm"},
           {"mean_width_mask_mm", m.meanWidthMask.value, m.meanWidthMask.uncertainty, "mm"},
           {"max_width_mask_mm", m.maxWidthMask.value, m.maxWidthMask.uncertainty, "mm"},
           {"orientation_deg", m.orientationDeg, 0, "deg"},
@@ -51,6 +51,10 @@ std::vector<Value> medianValues(const std::vector<MeasuredView>& views) {
 
 void gradeRecord(DefectRecord& r, const std::vector<GradeTable>& tables) {
   r.grades.clear();
+  if (isLineClass(r.cls)) {
+    const Value* len = r.find("length_mm");
+    if (!len || !(len->value > 0)) return;
+  }
   for (const auto& t : tables) {
     if (t.cls != r.cls) continue;
     const Value* v = r.find(t.measure);

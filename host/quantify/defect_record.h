@@ -33,6 +33,15 @@ struct MeasuredView {
   // For the report's drawing: the crack's skeleton is not kept; the region outline is redrawn from the mask.
 };
 
+// How a crack's width was measured (crack_width.h).
+struct WidthInfo {
+  double interiorReflectance = 0, reflectanceUncertainty = 0;  // 1 - contrast, and its 95 % half-width
+  std::string contrastSource;  // "crack", "scene" or "configured"
+  double blurPx = 0;
+  bool blurMeasured = false;
+  int views = 0, cells = 0, profiles = 0;
+};
+
 struct DefectRecord {
   int id = 0, cls = 0;
   std::size_t points = 0;
@@ -44,6 +53,7 @@ struct DefectRecord {
   bool belowResolution = false;
   double resolutionLimitMm = 0;
   std::string lengthSource;  // cracks: "image" (a view sees it whole) or "points" (every view cuts it)
+  std::optional<WidthInfo> width;  // cracks
   std::vector<Grade> grades;
   const Value* find(const std::string& key) const {
     for (const auto& v : values)
@@ -56,7 +66,7 @@ std::vector<Value> crackValues(const CrackMeasurement& m);
 std::vector<Value> areaValues(const AreaMeasurement& m);
 // Per key, the median value and the median uncertainty over the views that measured it.
 std::vector<Value> medianValues(const std::vector<MeasuredView>& views);
-// Grades by every table of the record's class whose measure it has.
+// Grades by every table of the record's class whose measure it has; a crack of no length is not graded.
 void gradeRecord(DefectRecord& r, const std::vector<GradeTable>& tables);
 
 }  // namespace dm::quantify

@@ -70,6 +70,15 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
     if (isLineClass(d.cls)) {
       e["resolution_limit_mm"] = d.resolutionLimitMm;
       e["length_source"] = d.lengthSource.empty() ? json(nullptr) : json(d.lengthSource);
+      if (d.width)
+        e["width_calibration"] = {{"interior_reflectance", d.width->interiorReflectance},
+                                  {"interior_reflectance_uncertainty", d.width->reflectanceUncertainty},
+                                  {"contrast_source", d.width->contrastSource},
+                                  {"blur_px", d.width->blurPx},
+                                  {"blur_measured", d.width->blurMeasured},
+                                  {"views", d.width->views},
+                                  {"cells", d.width->cells},
+                                  {"profiles", d.width->profiles}};
     }
     e["grades"] = json::array();
     for (const auto& g : d.grades) {

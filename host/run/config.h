@@ -48,7 +48,8 @@ struct RunConfig {
 
   // quantify
   quantify::CrackOptions crack;
-  int measureViews = 3;             // measure in the k best views and report the median
+  int measureViews = 3;             // areas: measure in the k best views and report the median
+  int widthViews = 12;              // cracks: measure in up to this many views and fuse them
   std::filesystem::path grades;     // a grades file replacing the built-in tables
   std::vector<std::string> standards;  // the standards to grade by (empty: all in the file)
 

@@ -27,15 +27,23 @@ void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts
   }
 }
 
-void resolution(quantify::DefectRecord& r) {
-  int below = 0;
-  std::vector<double> limits;
-  for (const auto& v : r.views) below += v.belowResolution, limits.push_back(v.resolutionLimitMm);
-  r.belowResolution = !r.views.empty() && 2 * below > static_cast<int>(r.views.size());
-  if (!limits.empty()) {
-    std::sort(limits.begin(), limits.end());
-    r.resolutionLimitMm = limits[limits.size() / 2];
-  }
+// The fused width in the record and in each view it came from.
+void applyWidth(quantify::DefectRecord& r, const quantify::FusedWidth& w, const quantify::WidthCalibration* cal) {
+  r.values.push_back({"mean_width_mm", w.mean.value, w.mean.uncertainty, "mm"});
+  r.values.push_back({"max_width_mm", w.max.value, w.max.uncertainty, "mm"});
+  for (auto& v : r.views)
+    if (const auto it = w.perView.find(v.frame); it != w.perView.end())
+      v.values.push_back({"mean_width_mm", it->second.value, it->second.uncertainty, "mm"});
+  r.belowResolution = w.belowResolution;
+  r.resolutionLimitMm = w.resolutionLimitMm;
+  quantify::WidthInfo info;
+  info.interiorReflectance = std::clamp(1 - w.contrast, 0.0, 1.0);
+  info.reflectanceUncertainty = 1.96 * w.contrastSigma;
+  info.contrastSource = w.contrastSource;
+  info.blurPx = cal ? cal->blurPx : 0;
+  info.blurMeasured = cal && cal->blurMeasured;
+  info.views = w.views, info.cells = w.cells, info.profiles = w.profiles;
+  r.width = info;
 }
 
 }  // namespace
@@ -43,7 +51,8 @@ void resolution(quantify::DefectRecord& r) {
 quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Labels& labels,
                                     const quantify::InstancePoints& pts, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
-                                    const std::vector<quantify::GradeTable>& tables) {
+                                    const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
+                                    const quantify::WidthCalibration* calibration) {
   quantify::DefectRecord r;
   r.id = ci.id;
   r.cls = ci.cls;
@@ -63,7 +72,7 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
     if (!v.truncated) whole.push_back(v);
   r.values = quantify::medianValues(whole.empty() ? r.views : whole);
   if (isLineClass(r.cls) && !r.views.empty()) pointLengths(r, pts, voxelMm, !whole.empty());
-  resolution(r);
+  if (isLineClass(r.cls) && width && width->profiles > 0) applyWidth(r, *width, calibration);
   quantify::gradeRecord(r, tables);
   return r;
 }

@@ -7,15 +7,18 @@
 
 #include "cluster/instances.h"
 #include "quantify/defect_record.h"
+#include "quantify/crack_width.h"
 #include "quantify/views.h"
 #include "vote/vote.h"
 
 namespace dm::run {
 
-// `views`: the chosen views, best first, with the measured ones in `measured` (by frame).
+// `views`: the chosen views, best first, with the measured ones in `measured` (by frame). `width`: a crack's
+// width fused over its views (its per-view figures go to those views' values).
 quantify::DefectRecord defectRecord(const cluster::Instance& instance, const vote::Labels& labels,
                                     const quantify::InstancePoints& points, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
-                                    const std::vector<quantify::GradeTable>& tables);
+                                    const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
+                                    const quantify::WidthCalibration* calibration);
 
 }  // namespace dm::run

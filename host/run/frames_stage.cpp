@@ -146,6 +146,7 @@ FrameSet makeFrames(const RunContext& ctx, const DatasetInput& in) {
   set.rays.assign(aligner.outputRays().begin(), aligner.outputRays().end());
   set.frames.resize(ds.frames.size());
   for (const auto& f : ds.frames) set.imageNames.push_back(f.rgb.filename().string());
+  set.transfer = ds.transfer;
   Maker maker{ctx, in, aligner, optionsKey(ctx.config, in), set};
   Progress bar("frames", ds.frames.size());
   std::exception_ptr failure;

@@ -31,6 +31,7 @@ class FrameSet {
   std::filesystem::path dir;
   std::vector<FrameInfo> frames;  // per dataset frame
   std::vector<std::string> imageNames;  // the RGB file names, for the records
+  TransferCurve transfer;         // the images' transfer curve (the dataset's)
   geom::Camera camera;            // the RGB camera the products are in
   float fx = 0, fy = 0;           // the focal lengths scale_map divides by (sx = d / fx)
   std::vector<iface::vec2> rays;  // the camera's per-pixel rays

@@ -60,11 +60,19 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
   std::string label;
   char b[96];
   if (isLineClass(instance.cls)) {
-    const auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions, v.rays);
+    // The class's other pixels: other cracks, whose crossings a profile must not measure as this one.
+    cv::Mat others = cv::Mat::zeros(region.mask.size(), CV_8U);
+    const std::uint16_t bit = static_cast<std::uint16_t>(1u << instance.cls);
+    for (int y = 0; y < others.rows; ++y) {
+      const std::uint16_t* mk = v.mask->ptr<std::uint16_t>(y);
+      const uchar* r = region.mask.ptr<uchar>(y);
+      uchar* o = others.ptr<uchar>(y);
+      for (int x = 0; x < others.cols; ++x) o[x] = (mk[x] & bit) && !r[x] ? 255 : 0;
+    }
+    auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions, v.rays, others);
     mv.values = quantify::crackValues(m);
-    mv.belowResolution = m.belowResolution;
-    mv.resolutionLimitMm = m.resolutionLimitMm;
-    std::snprintf(b, sizeof b, "L %.0f mm, w %.2f mm", m.length.value, m.meanWidth.value);
+    std::snprintf(b, sizeof b, "L %.0f mm", m.length.value);
+    out.crack = std::move(m);
   } else {
     const auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
     mv.values = quantify::areaValues(m);

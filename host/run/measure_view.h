@@ -34,6 +34,7 @@ struct ViewImage {
 
 struct ViewResult {
   std::optional<quantify::MeasuredView> view;  // nullopt: the defect's points hit no region here
+  std::optional<quantify::CrackMeasurement> crack;  // cracks: the view's profiles, for the fused width
   std::vector<unsigned char> crop;              // JPEG, when asked for
 };
 

@@ -1,6 +1,10 @@
 #include "quantify_stage.h"
 
+#include <spdlog/spdlog.h>
+
 #include <mutex>
+
+#include "core/classes.h"
 
 #include "defect_records.h"
 #include "measure_view.h"
@@ -37,7 +41,8 @@ std::vector<std::vector<ViewHits>> viewHits(const FrameSet& frames, const Recons
 }
 
 struct Measurements {
-  std::vector<std::map<int, quantify::MeasuredView>> byInstance;  // instance -> frame -> view
+  std::vector<std::map<int, quantify::MeasuredView>> byInstance;       // instance -> frame -> view
+  std::vector<std::map<int, quantify::CrackMeasurement>> cracks;       // instance -> frame -> its profiles
   std::map<int, std::vector<unsigned char>> crops;
 };
 
@@ -45,7 +50,7 @@ struct Measurements {
 void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, int frame,
                   const std::vector<std::pair<int, ViewHits>>& list, const std::vector<InstancePoints>& inst,
                   const std::vector<std::vector<ViewHits>>& chosen, const cluster::ClusterResult& clusters,
-                  Measurements& out) {
+                  const quantify::CrackOptions& crackOptions, Measurements& out) {
   FrameProduct p = frames.load(frame, kImage | kClasses | kDepth | kArea);
   const scale::AlignedFrame al = frames.maps(p);
   const geom::Pose& pose = *recon.poses[frame];
@@ -74,7 +79,7 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
       const ViewImage vi{frame, frames.imageNames.at(frame), &p.image, &p.classes, &al, frames.camera, pose, frames.rays,
                          owners.count(cls) ? &owners.at(cls) : nullptr, &components.at(cls)};
       results[k] = measureInView(ctx.backend, inst[i], ownerIndex[k], h, vi, ctx.config.densifyOptions.voxelMm,
-                                 ctx.config.crack, !chosen[i].empty() && chosen[i].front().frame == frame);
+                                 crackOptions, !chosen[i].empty() && chosen[i].front().frame == frame);
     } catch (...) {
       std::lock_guard lock(failureLock);
       if (!failure) failure = std::current_exception();
@@ -86,7 +91,27 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
     if (!results[k].view) continue;
     if (!results[k].crop.empty()) out.crops[clusters.instances[i].id] = std::move(results[k].crop);
     out.byInstance[i][frame] = std::move(*results[k].view);
+    if (results[k].crack) out.cracks[i][frame] = std::move(*results[k].crack);
   }
+}
+
+// Every crack's width, fused over the views it was measured in, after calibrating the run on all of them.
+struct Widths {
+  quantify::WidthCalibration calibration;
+  std::vector<std::optional<quantify::FusedWidth>> fused;
+};
+Widths crackWidths(const Reconstruction& recon, const Measurements& m, const quantify::CrackOptions& o) {
+  std::vector<std::vector<quantify::CrackView>> views(m.cracks.size());
+  for (std::size_t i = 0; i < m.cracks.size(); ++i)
+    for (const auto& [frame, cm] : m.cracks[i]) views[i].push_back({frame, *recon.poses[frame], &cm});
+  Widths w;
+  w.calibration = quantify::calibrateWidths(views, o);
+  w.fused.resize(views.size());
+  for (std::size_t i = 0; i < views.size(); ++i)
+    if (!views[i].empty()) w.fused[i] = quantify::fuseWidth(views[i], w.calibration.cracks[i], w.calibration, o);
+  spdlog::info("quantify: crack profiles' blur {:.2f} px; {} of {} cracks show their contrast", w.calibration.blurPx,
+               w.calibration.cracksWithContrast, views.size());
+  return w;
 }
 
 }  // namespace
@@ -94,8 +119,11 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
 Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
                          const VoteResult& votes, const cluster::ClusterResult& clusters) {
   const RunConfig& cfg = ctx.config;
-  cfg.crack.check();
+  quantify::CrackOptions crackOptions = cfg.crack;
+  crackOptions.transfer = frames.transfer;
+  crackOptions.check();
   if (cfg.measureViews < 1) throw std::invalid_argument("quantify.measure_views must be >= 1");
+  if (cfg.widthViews < 1) throw std::invalid_argument("quantify.width_views must be >= 1");
   Quantified q;
   q.tables = quantify::loadGradeTables(cfg.grades.string(), cfg.standards);
   const auto inst = instancePoints(clusters, cloud);
@@ -103,21 +131,24 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   std::map<int, std::vector<std::pair<int, ViewHits>>> byFrame;  // frame -> (instance, hits)
   std::vector<std::vector<ViewHits>> chosen(inst.size());
   for (std::size_t i = 0; i < inst.size(); ++i) {
-    chosen[i] = quantify::bestViews(hits[i], cfg.measureViews);
+    chosen[i] = quantify::bestViews(hits[i], isLineClass(inst[i].cls) ? cfg.widthViews : cfg.measureViews);
     for (const auto& h : chosen[i]) byFrame[h.frame].push_back({static_cast<int>(i), h});
   }
   Measurements m;
   m.byInstance.resize(inst.size());
+  m.cracks.resize(inst.size());
   {
     Progress bar("measure", byFrame.size());
     for (const auto& [frame, list] : byFrame) {
-      measureFrame(ctx, frames, recon, frame, list, inst, chosen, clusters, m);
+      measureFrame(ctx, frames, recon, frame, list, inst, chosen, clusters, crackOptions, m);
       bar.tick();
     }
   }
+  const Widths widths = crackWidths(recon, m, crackOptions);
   for (std::size_t i = 0; i < inst.size(); ++i)
     q.records.push_back(defectRecord(clusters.instances[i], votes.labels, inst[i], chosen[i], m.byInstance[i],
-                                     cfg.densifyOptions.voxelMm, q.tables));
+                                     cfg.densifyOptions.voxelMm, q.tables, widths.fused[i] ? &*widths.fused[i] : nullptr,
+                                     &widths.calibration));
   q.crops = std::move(m.crops);
   return q;
 }

@@ -1,6 +1,6 @@
 """Validates a defects.json against host/report/defects.schema.json with python3-jsonschema (Debian's), and
-checks that the validator rejects a copy with a required field removed and one with a wrong type, so a
-validator that accepts everything fails this test.
+checks that the validator rejects a copy with a required field removed, one with a wrong type and one with a
+negative measurement, so a validator that accepts everything fails this test.
 Usage: /usr/bin/python3 validate_defects.py SCHEMA DEFECTS_JSON"""
 import copy
 import json
@@ -19,7 +19,11 @@ if bad2["defects"]:
     bad2["defects"][0]["class"] = "crack"
 else:
     bad2["frames"] = "many"
-for b in (bad, bad2):
+bad3 = copy.deepcopy(doc)
+negative = next((d for d in bad3["defects"] if d["measurements"]), None)
+if negative:
+    next(iter(negative["measurements"].values()))["value"] = -1.0
+for b in (bad, bad2) + ((bad3,) if negative else ()):
     try:
         jsonschema.validate(b, schema)
     except jsonschema.ValidationError:

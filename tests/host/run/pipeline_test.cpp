@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <sstream>
 
 #include <Eigen/Geometry>
@@ -98,7 +99,27 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
                                    << e["crack_width_mae_mm"] << " mm, length |rel| " << e["crack_length_mean_abs_rel_error"]
                                    << ", areas " << e["area_mean_abs_rel_error"].dump());
   CHECK(e["recall"].get<double>() >= 0.8);
-  CHECK(e["crack_width_mae_mm"].get<double>() <= 0.15);
+  // The scene's photometry is drawn at random (its crack reflectance too) and the estimator is not told it: at
+  // 1280x720 no crack here is wide enough in pixels to show its own contrast, so the widths rest on the
+  // configured contrast and its wide interval. What must hold is that interval: the truth inside it, and not
+  // so wide that it says nothing. (The accuracy where contrast is measured is in crack_test and the README.)
+  CHECK(e["crack_width_mae_mm"].get<double>() <= 0.35);
+  const json defects = json::parse(test::slurp(out / "defects.json"));
+  std::map<int, json> byId;
+  for (const auto& d : defects["defects"]) byId[d["id"].get<int>()] = d;
+  int widths = 0, inside = 0;
+  for (const auto& m : e["matches"]) {
+    if (!m.contains("mean_width_mm")) continue;
+    const double w = m["mean_width_mm"][0], truth = m["mean_width_mm"][1];
+    const json& d = byId.at(m["id"].get<int>());
+    const double u = d["measurements"]["mean_width_mm"]["uncertainty"];
+    ++widths;
+    inside += std::abs(w - truth) <= u;
+    CHECK(u < 2 * std::max(truth, 0.2));
+    CHECK(d.contains("width_calibration"));
+  }
+  CHECK(widths >= 4);
+  CHECK(inside >= 0.8 * widths);
 }
 
 TEST_CASE("eval aligns a run in another frame (as COLMAP's) to the ground truth by its cameras", "[run][eval][slow]") {
