@@ -212,6 +212,9 @@ std::vector<std::uint32_t> DeviceVote::counts() {
 
 std::unique_ptr<Backend> Backend::open(const std::string& spec) {
   if (spec == "ref") return reference();
+  if (spec.empty() || (spec != "auto" && spec != "gpu" && spec != "lavapipe" && spec != "cpu" &&
+                       spec.find_first_not_of("0123456789") != std::string::npos))
+    throw std::invalid_argument("device '" + spec + "': expected auto, gpu, lavapipe, ref or a device index");
   engine::ContextOptions o;
   o.device = spec;
   return std::make_unique<DeviceBackend>(std::make_unique<engine::Context>(o));

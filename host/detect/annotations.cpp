@@ -212,15 +212,26 @@ std::vector<std::uint8_t> base64Decode(const std::string& text, const std::strin
   return out;
 }
 
-LabelmeMasks readLabelme(std::istream& in, const std::string& source, const ClassMap& classes) {
+LabelmeMasks readLabelme(std::istream& in, const std::string& source, const ClassMap& classes, int width,
+                         int height) {
   return withJsonErrors(source, [&] {
     const json j = parseJson(in, source);
     if (!j.is_object() || !j.contains("shapes") || !j.contains("imageWidth") || !j.contains("imageHeight"))
       throw MaskError(source + ": expected a labelme file with shapes, imageWidth and imageHeight");
     LabelmeMasks out;
     out.imagePath = j.value("imagePath", "");
-    out.width = j.at("imageWidth").get<int>();
-    out.height = j.at("imageHeight").get<int>();
+    auto side = [&](const char* key) {
+      const json& v = j.at(key);
+      if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 65535)
+        throw MaskError(source + ": " + key + " " + v.dump() + " is not an image side (an integer in 1..65535)");
+      return v.get<int>();
+    };
+    out.width = side("imageWidth");
+    out.height = side("imageHeight");
+    // Checked before any shape is drawn: a mask is allocated at the declared size.
+    if ((width > 0 && out.width != width) || (height > 0 && out.height != height))
+      throw MaskError(source + ": labelme image is " + std::to_string(out.width) + "x" + std::to_string(out.height) +
+                      ", the RGB image is " + std::to_string(width) + "x" + std::to_string(height));
     int index = 0;
     for (const auto& s : j.at("shapes")) {
       const std::string where = source + ": shape " + std::to_string(index++);

@@ -31,7 +31,9 @@ struct LabelmeMasks {
   int width = 0, height = 0;
   std::vector<MaskInstance> instances;
 };
-LabelmeMasks readLabelme(std::istream& in, const std::string& source, const ClassMap& classes);
+// `width`, `height` (when > 0): the image's size; a file declaring another is refused before anything is drawn.
+LabelmeMasks readLabelme(std::istream& in, const std::string& source, const ClassMap& classes, int width = 0,
+                         int height = 0);
 
 std::vector<std::uint8_t> base64Decode(const std::string& text, const std::string& where);
 std::string base64Encode(const std::vector<std::uint8_t>& bytes);

@@ -20,10 +20,7 @@ std::vector<MaskInstance> readFrameMasks(const fs::path& file, int width, int he
   } else if (ext == ".json") {
     std::ifstream in(file);
     if (!in) throw MaskError(file.string() + ": cannot be opened");
-    auto lm = readLabelme(in, file.string(), classes);
-    if ((lm.width && lm.width != width) || (lm.height && lm.height != height))
-      throw MaskError(file.string() + ": labelme image is " + std::to_string(lm.width) + "x" + std::to_string(lm.height) +
-                      ", the RGB image is " + std::to_string(width) + "x" + std::to_string(height));
+    auto lm = readLabelme(in, file.string(), classes, width, height);
     out = std::move(lm.instances);
   } else if (ext == ".png") {
     const cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);

@@ -61,8 +61,9 @@ std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& sourc
     const std::string where = source + ":" + std::to_string(lineNo);
     std::istringstream fields(line);
     std::vector<double> v;
-    std::string tok;
+    std::string tok, classToken;
     while (fields >> tok) {
+      if (classToken.empty()) classToken = tok.substr(0, 32);
       char* end = nullptr;
       const double x = std::strtod(tok.c_str(), &end);
       if (end == tok.c_str() || *end != '\0' || !std::isfinite(x))
@@ -80,7 +81,8 @@ std::vector<MaskInstance> readYoloSeg(std::istream& in, const std::string& sourc
     const std::size_t pairs = (v.size() - 1 - extra) / 2;
     if (pairs < 3) throw MaskError(where + ": a polygon needs at least 3 points, got " + std::to_string(pairs));
     if (v[0] != std::floor(v[0]) || v[0] < 0)
-      throw MaskError(where + ": class id " + tok + " is not a non-negative integer");
+      throw MaskError(where + ": class id '" + classToken + "' is not a non-negative integer");
+    if (v[0] > 65535) throw MaskError(where + ": class id '" + classToken + "' is out of range (0..65535)");
     MaskInstance inst;
     inst.cls = classes.classOfId(static_cast<int>(v[0]), where);
     if (extra) {

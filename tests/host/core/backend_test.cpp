@@ -41,3 +41,10 @@ TEST_CASE("backend: area_integrate on the device and on the reference", "[core][
   CHECK(ref.maxBindingBytes() == UINT64_MAX);
   CHECK(gpu.maxBindingBytes() > 0);
 }
+
+TEST_CASE("backend: an unknown device names every choice, ref included", "[core][backend]") {
+  for (const char* spec : {"banana", "", "1x", "-1"})
+    CHECK_THROWS_WITH(Backend::open(spec), Catch::Matchers::Equals(std::string("device '") + spec +
+                                                                  "': expected auto, gpu, lavapipe, ref or a device index"));
+  CHECK(Backend::open("ref")->context() == nullptr);
+}

@@ -9,6 +9,9 @@
 
 using namespace dm::detect;
 using Catch::Matchers::ContainsSubstring;
+using Catch::Matchers::EndsWith;
+using Catch::Matchers::Equals;
+using Catch::Matchers::StartsWith;
 
 TEST_CASE("COCO compressed RLE: known vectors both ways", "[detect][coco]") {
   // Counts and strings as pycocotools writes them (published test vectors of the format).
@@ -92,6 +95,23 @@ TEST_CASE("COCO and labelme: bad input is an error naming the file and the annot
       R"({"imageWidth": 10, "imageHeight": 10, "shapes": [{"label": "rust", "points": [[0,0],[1,1],[2,0]]}]})");
   CHECK_THROWS_WITH(readLabelme(lm, "a.json", ClassMap::identity()),
                     ContainsSubstring("a.json: shape 0: class 'rust' is not mapped"));
+}
+
+TEST_CASE("labelme: the declared size is checked before anything is drawn", "[detect][labelme]") {
+  // A 500-byte file declaring a 30000 x 30000 image with a few mask shapes once made the reader allocate a
+  // full-size mask per shape (about 900 MB each) before the size was compared with the image's.
+  std::string shapes;
+  for (int k = 0; k < 4; ++k)
+    shapes += std::string(k ? "," : "") + R"({"label": "crack", "points": [[0,0],[1,1]], "shape_type": "mask", "mask": "AAAA"})";
+  const std::string big = R"({"imageWidth": 30000, "imageHeight": 30000, "shapes": [)" + shapes + "]}";
+  std::istringstream in(big);
+  CHECK_THROWS_WITH(readLabelme(in, "big.json", ClassMap::identity(), 640, 480),
+                    Equals("big.json: labelme image is 30000x30000, the RGB image is 640x480"));
+  for (const char* side : {"-5", "0", "2.5", "\"ten\"", "70000", "1e12"}) {
+    std::istringstream bad(std::string(R"({"imageWidth": )") + side + R"(, "imageHeight": 10, "shapes": []})");
+    CHECK_THROWS_WITH(readLabelme(bad, "s.json", ClassMap::identity()),
+                      StartsWith(std::string("s.json: imageWidth ")) && EndsWith("is not an image side (an integer in 1..65535)"));
+  }
 }
 
 TEST_CASE("labelme: polygons, rectangles and base64 PNG masks", "[detect][labelme]") {

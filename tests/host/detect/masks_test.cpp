@@ -50,7 +50,10 @@ TEST_CASE("YOLO-seg: bad input names the file, the line and what was expected", 
                     ContainsSubstring("frame.txt:2") && ContainsSubstring("outside the normalized range"));
   CHECK_THROWS_WITH(yolo("9 0.1 0.1 0.5 0.1 0.5 0.5\n"), ContainsSubstring("class id 9 is not mapped"));
   CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.1 x 0.5\n"), ContainsSubstring("'x' is not a number"));
-  CHECK_THROWS_WITH(yolo("1.5 0.1 0.1 0.5 0.1 0.5 0.5\n"), ContainsSubstring("not a non-negative integer"));
+  CHECK_THROWS_WITH(yolo("1.5 0.1 0.1 0.5 0.1 0.5 0.5\n"), ContainsSubstring("class id '1.5' is not a non-negative integer"));
+  // The class token is the one quoted, not the line's last (it once said "class id 0.9" for -1).
+  CHECK_THROWS_WITH(yolo("-1 0.1 0.1 0.5 0.1 0.5 0.5 0.9\n"), ContainsSubstring("class id '-1' is not a non-negative integer"));
+  CHECK_THROWS_WITH(yolo("1e30 0.1 0.1 0.5 0.1 0.5 0.5\n"), ContainsSubstring("class id '1e30' is out of range"));
   CHECK_THROWS_WITH(yolo("0 0.1 0.1 0.5 0.1 0.5 0.5 1.7\n"), ContainsSubstring("confidence"));
   CHECK(yolo("0 -0.005 0.1 0.5 0.1 0.5 1.004\n").size() == 1);  // within the tolerance: clamped
 }
