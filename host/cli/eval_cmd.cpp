@@ -14,6 +14,7 @@
 #include "io/colmap_model.h"
 #include "io/format_error.h"
 #include "report/ply.h"
+#include "run/stage_cache.h"
 #include "core/classes.h"
 
 namespace dm::cli {
@@ -42,7 +43,13 @@ Handler addEval(CLI::App& app) {
     }
     if (pred.value("format", "") != "defectmap-defects") throw io::FormatError(*predPath + ": not a defectmap defects.json");
     const fs::path runDir = fs::path(*predPath).parent_path();
-    auto cloud = report::readPly(runDir / "points.ply");
+    const fs::path plyPath = runDir / "points.ply";
+    if (pred.contains("points_file") && run::hashFile(plyPath) != pred["points_file"].value("xxh3_64", ""))
+      throw io::FormatError(plyPath.string() + ": not the points.ply that " + *predPath + " was written with (its hash differs)");
+    auto cloud = report::readPly(plyPath);
+    if (pred.contains("points") && cloud.points.size() != pred["points"].get<std::size_t>())
+      throw io::FormatError(plyPath.string() + ": holds " + std::to_string(cloud.points.size()) + " points, " + *predPath +
+                            " records " + std::to_string(pred["points"].get<std::size_t>()) + " (from another run?)");
     // A run on COLMAP poses lives in COLMAP's frame: bring it into the ground truth's by the similarity that
     // maps the run's camera centres (sparse/) onto the true ones (gt_sparse/ beside gt.json).
     json alignment = {{"applied", false}};

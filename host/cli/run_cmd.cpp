@@ -64,7 +64,8 @@ Handler addRun(CLI::App& app) {
     cfg.scene = *scene;
     cfg.out = *out;
     cfg.sparse = *sparse;
-    run::checkRunFolder(cfg.out);
+    if (!fs::exists(cfg.scene)) throw std::runtime_error(cfg.scene.string() + ": does not exist (expected dataset.json or its folder)");
+    run::startRun(cfg.out);  // checks the folder, clears an earlier result, says "running" before the log starts
     logToFile(cfg.out);
     return report(run::runPipeline(cfg));
   };
@@ -94,6 +95,7 @@ Handler addDemo(CLI::App& app) {
     }
     cfg.scene = scene / "dataset.json";
     cfg.out = root / "run";
+    run::startRun(cfg.out);
     logToFile(cfg.out);
     const int rc = report(run::runPipeline(cfg));
     std::printf("evaluate: defectmap eval --gt %s --pred %s\n", (scene / "gt.json").string().c_str(),

@@ -35,6 +35,7 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
   j["frames_used"] = s.framesUsed;
   j["points"] = s.points;
   j["defect_points"] = s.defectPoints;
+  if (!s.pointsHash.empty()) j["points_file"] = {{"name", "points.ply"}, {"xxh3_64", s.pointsHash}};
   j["class_names"] = json::array();
   for (auto n : kClassNames) j["class_names"].push_back(std::string(n));
   j["standards"] = json::array();

@@ -14,6 +14,7 @@ struct DefectsSummary {
   int frames = 0, framesUsed = 0;
   std::size_t points = 0, defectPoints = 0;
   std::string poses;  // where the poses came from
+  std::string pointsHash;  // XXH3-64 of the points.ply written beside it (empty: none)
 };
 
 nlohmann::json defectsJson(const std::vector<quantify::DefectRecord>& defects, const DefectsSummary& summary,

@@ -1,6 +1,5 @@
 #include "outputs_stage.h"
 
-#include <ctime>
 #include <fstream>
 
 #include "io/atomic_write.h"
@@ -9,19 +8,14 @@
 #include "report/ifc.h"
 #include "report/inspection_map.h"
 #include "report/ply.h"
+#include "run_status.h"
+#include "stage_cache.h"
 
 namespace dm::run {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string isoNow() {
-  const std::time_t t = std::time(nullptr);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return b;
-}
 
 void writeCloud(const fs::path& out, const Cloud& cloud, const VoteResult& votes, const cluster::ClusterResult& clusters) {
   report::LabelledCloud lc{cloud.cloud.points, cloud.cloud.rgb, votes.labels.cls, clusters.instanceOf};
@@ -64,13 +58,15 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
                   const VoteResult& votes, const cluster::ClusterResult& clusters, Quantified& q, const OutputFacts& facts) {
   const RunConfig& cfg = ctx.config;
   const io::Dataset& ds = in.dataset;
-  const report::DefectsSummary summary{ds.file.string(),          static_cast<int>(ds.frames.size()), facts.framesUsed,
-                                       cloud.cloud.points.size(), votes.defectPoints,                recon.source};
-  io::writeAtomic(cfg.out / "defects.json", report::defectsJson(q.records, summary, q.tables).dump(1) + "\n");
+  // The cloud first: defects.json records its hash, so `eval` knows the points.ply it was written with.
   writeCloud(cfg.out, cloud, votes, clusters);
+  const report::DefectsSummary summary{ds.file.string(),          static_cast<int>(ds.frames.size()), facts.framesUsed,
+                                       cloud.cloud.points.size(), votes.defectPoints,                recon.source,
+                                       hashFile(cfg.out / "points.ply")};
+  io::writeAtomic(cfg.out / "defects.json", report::defectsJson(q.records, summary, q.tables).dump(1) + "\n");
   writeMap(ctx, recon, cloud, clusters, q);
   const std::string name = ds.root.filename().string().empty() ? "structure" : ds.root.filename().string();
-  if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, name, isoNow());
+  if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, name, isoNowUtc());
   writeSparse(cfg.out / "sparse", ds, recon);
   if (cfg.html) writeHtml(ctx, in, recon, cloud, votes, q, facts, name);
 }

@@ -13,19 +13,13 @@
 #include "quantify_stage.h"
 #include "reconstruct_stage.h"
 #include "run_json.h"
+#include "run_status.h"
 #include "vote_stage.h"
 
 namespace dm::run {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-void checkRunFolder(const fs::path& out) {
-  if (!fs::exists(out)) return;
-  if (!fs::is_directory(out)) throw std::runtime_error(out.string() + ": exists and is not a folder");
-  if (fs::is_empty(out) || fs::exists(out / "run.json") || fs::exists(out / "stages") || fs::exists(out / "run.log")) return;
-  throw std::runtime_error(out.string() + ": exists and is not a defectmap run folder (no run.json); not writing into it");
-}
 
 namespace {
 
@@ -58,12 +52,25 @@ class Stages {
   const Backend* backend_ = nullptr;
 };
 
+RunSummary runStages(const RunConfig& cfg);
+
 }  // namespace
 
 RunSummary runPipeline(const RunConfig& cfg) {
+  try {
+    cfg.check();
+    startRun(cfg.out);
+    return runStages(cfg);
+  } catch (const std::exception& e) {
+    failRun(cfg.out, e.what());
+    throw;
+  }
+}
+
+namespace {
+
+RunSummary runStages(const RunConfig& cfg) {
   const auto start = Clock::now();
-  cfg.check();
-  checkRunFolder(cfg.out);
   RunSummary s;
   s.out = cfg.out;
   Stages stage(s);
@@ -95,5 +102,7 @@ RunSummary runPipeline(const RunConfig& cfg) {
   writeRunJson(cfg, input, recon, votes, *backend, s, std::chrono::duration<double>(Clock::now() - start).count());
   return s;
 }
+
+}  // namespace
 
 }  // namespace dm::run

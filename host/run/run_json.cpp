@@ -7,6 +7,7 @@
 
 #include "engine/context.h"
 #include "io/atomic_write.h"
+#include "run_status.h"
 #include "sfm/colmap_runner.h"
 
 #ifndef DEFECTMAP_VERSION
@@ -29,6 +30,8 @@ void writeRunJson(const RunConfig& cfg, const DatasetInput& in, const Reconstruc
   const io::Dataset& ds = in.dataset;
   json run;
   run["format"] = "defectmap-run";
+  run["status"] = "complete";
+  run["ended"] = isoNowUtc();
   run["version"] = DEFECTMAP_VERSION;
   run["options"] = cfg.toJson();
   run["device"] = s.device;

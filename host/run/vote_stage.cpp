@@ -71,8 +71,7 @@ VoteResult voteStage(const RunContext& ctx, const DatasetInput& in, const FrameS
   if (cfg.resume)
     if (auto b = BlobReader::open(file, r.key)) r.resumed = b->get(r.votes) && r.votes.size() == cloud.cloud.points.size();
   if (!r.resumed) {
-    if (frames.maskInstances() == 0 && cfg.detector == "masks")
-      throw std::runtime_error(in.dataset.file.string() + ": the mask files hold no masks at all (nothing to vote on)");
+    if (frames.maskInstances() == 0) spdlog::warn("vote: no detection in any frame: no point can be a defect");
     r.votes = count(ctx, in, frames, recon, cloud, r.stats);
     BlobWriter w;
     w.put(r.votes);

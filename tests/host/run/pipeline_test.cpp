@@ -13,6 +13,7 @@
 #include "io/colmap_model.h"
 #include "report/ply.h"
 #include "run/pipeline.h"
+#include "run/stage_cache.h"
 #include "support/ci_dataset.h"
 
 using namespace dm;
@@ -141,7 +142,10 @@ TEST_CASE("eval aligns a run in another frame (as COLMAP's) to the ground truth 
   auto cloud = report::readPly(out / "points.ply");
   for (auto& p : cloud.points) p = (s * (R * p.cast<double>()) + t).cast<float>();
   report::writePly(moved / "points.ply", cloud);
-  fs::copy_file(out / "defects.json", moved / "defects.json");
+  // defects.json records the hash of its points.ply: a run in the moved frame would have written the moved one.
+  json moverDefects = json::parse(test::slurp(out / "defects.json"));
+  moverDefects["points_file"]["xxh3_64"] = run::hashFile(moved / "points.ply");
+  std::ofstream(moved / "defects.json") << moverDefects.dump(1);
   std::string err;
   REQUIRE(test::runDefectmap("eval --json --gt " + ds.gtJson.string() + " --pred " + (out / "defects.json").string(), err,
                              (out / "eval.json").string()) == 0);
