@@ -171,7 +171,16 @@ Summary summarise(std::vector<Cell> cells, double cRel, double scaleRel) {
   for (std::size_t k = cut; k + cut < sorted.size(); ++k) sum += sorted[k].width, var += sorted[k].var;
   const double n = static_cast<double>(sorted.size() - 2 * cut);
   const double mean = sum / n, m = std::max(0.0, mean);
-  const double rand = std::sqrt(var) / n;
+  // The cells' noise as the profiles' image noise predicts it misses what they share with the surface: the
+  // texture under a window, a mask that sits off the crack. Their scatter shows it: the differences between
+  // neighbouring cells (a crack's own slow change of width cancels there), robustly, and neighbours counted as
+  // half independent. The mean's noise is the larger of the two.
+  std::vector<double> diffs;
+  for (std::size_t a = 0; a < cells.size(); ++a)
+    for (std::size_t b = a + 1; b < cells.size(); ++b)
+      if (std::hypot(cells[a].i - cells[b].i, cells[a].j - cells[b].j) <= 1.5) diffs.push_back(std::abs(cells[a].width - cells[b].width));
+  const double cellScatter = diffs.size() >= 3 ? 1.4826 * median(diffs) / std::sqrt(2.0) : 0;
+  const double rand = std::max(std::sqrt(var) / n, cellScatter / std::sqrt(std::max(1.0, n / 2)));
   s.mean = {m, 1.96 * std::sqrt(rand * rand + std::pow(m * cRel, 2) + std::pow(m * scaleRel, 2))};
   // Max: the cells' widths averaged over ~10 mm of crack, then their 90th percentile (the top tenth is left to
   // what is beside the crack, as for the mean).
@@ -187,8 +196,10 @@ Summary summarise(std::vector<Cell> cells, double cRel, double scaleRel) {
   const auto& top = smoothed[static_cast<std::size_t>(0.9 * (smoothed.size() - 1))];
   const double mx = std::max(m, top.first);
   s.max = {mx, 1.96 * std::sqrt(top.second + std::pow(mx * cRel, 2) + std::pow(mx * scaleRel, 2))};
-  // What a 10 mm stretch (two cells) must be to be told from nothing.
-  s.limit = 2 * median(sig) / std::sqrt(2.0);
+  // What a 10 mm stretch (two cells) must be to be told from nothing, by the larger of the two noises.
+  s.limit = 2 * std::max(median(sig), cellScatter) / std::sqrt(2.0);
+  // Under that, the images say "less than the limit": the interval reaches from 0 to it.
+  if (m < s.limit) s.mean.uncertainty = std::max(s.mean.uncertainty, s.limit - m);
   return s;
 }
 
