@@ -66,6 +66,7 @@ add_library(defectmap_host STATIC
   run/outputs_stage.cpp
   run/run_json.cpp
   run/run_status.cpp
+  run/interrupt.cpp
   run/pipeline.cpp)
 target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json yaml-cpp

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "run/config.h"
+#include "run/interrupt.h"
 #include "run/pipeline.h"
 #include "synth/synth.h"
 
@@ -67,6 +68,7 @@ Handler addRun(CLI::App& app) {
     if (!fs::exists(cfg.scene)) throw std::runtime_error(cfg.scene.string() + ": does not exist (expected dataset.json or its folder)");
     run::startRun(cfg.out);  // checks the folder, clears an earlier result, says "running" before the log starts
     logToFile(cfg.out);
+    run::installInterruptHandlers();
     return report(run::runPipeline(cfg));
   };
 }
@@ -97,6 +99,7 @@ Handler addDemo(CLI::App& app) {
     cfg.out = root / "run";
     run::startRun(cfg.out);
     logToFile(cfg.out);
+    run::installInterruptHandlers();
     const int rc = report(run::runPipeline(cfg));
     std::printf("evaluate: defectmap eval --gt %s --pred %s\n", (scene / "gt.json").string().c_str(),
                 (cfg.out / "defects.json").string().c_str());

@@ -8,6 +8,7 @@
 #include "report/ifc.h"
 #include "report/inspection_map.h"
 #include "report/ply.h"
+#include "interrupt.h"
 #include "run_status.h"
 #include "stage_cache.h"
 
@@ -60,14 +61,19 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
   const io::Dataset& ds = in.dataset;
   // The cloud first: defects.json records its hash, so `eval` knows the points.ply it was written with.
   writeCloud(cfg.out, cloud, votes, clusters);
+  throwIfInterrupted();
   const report::DefectsSummary summary{ds.file.string(),          static_cast<int>(ds.frames.size()), facts.framesUsed,
                                        cloud.cloud.points.size(), votes.defectPoints,                recon.source,
                                        hashFile(cfg.out / "points.ply")};
   io::writeAtomic(cfg.out / "defects.json", report::defectsJson(q.records, summary, q.tables).dump(1) + "\n");
+  throwIfInterrupted();
   writeMap(ctx, recon, cloud, clusters, q);
+  throwIfInterrupted();
   const std::string name = ds.root.filename().string().empty() ? "structure" : ds.root.filename().string();
   if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, name, isoNowUtc());
+  throwIfInterrupted();
   writeSparse(cfg.out / "sparse", ds, recon);
+  throwIfInterrupted();
   if (cfg.html) writeHtml(ctx, in, recon, cloud, votes, q, facts, name);
 }
 

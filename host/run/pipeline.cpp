@@ -9,6 +9,7 @@
 #include "dataset_stage.h"
 #include "densify_stage.h"
 #include "frames_stage.h"
+#include "interrupt.h"
 #include "outputs_stage.h"
 #include "quantify_stage.h"
 #include "reconstruct_stage.h"
@@ -39,6 +40,7 @@ class Stages {
   void use(const Backend* b) { backend_ = b; }
   template <class F>
   auto run(const char* name, F&& f) {
+    throwIfInterrupted();
     const auto t0 = Clock::now();
     auto result = f();
     s_.stages.push_back({name, std::chrono::duration<double>(Clock::now() - t0).count(), false});

@@ -3,7 +3,9 @@
 #include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <stdexcept>
+#include <vector>
 
 #include "io/atomic_write.h"
 
@@ -40,14 +42,33 @@ void checkRunFolder(const fs::path& out) {
   throw std::runtime_error(out.string() + ": exists and is not a defectmap run folder (no run.json of a run); not writing into it");
 }
 
-void startRun(const fs::path& out) {
-  checkRunFolder(out);
-  fs::create_directories(out);
+namespace {
+
+// io::temporarySibling's names: ".NAME.tmpPID-N".
+bool isOurTemporary(const std::string& name) {
+  static const std::regex pattern(R"(^\..+\.tmp[0-9]+-[0-9]+$)");
+  return std::regex_match(name, pattern);
+}
+
+void removeOutputs(const fs::path& out) {
   for (const char* const* name = kRunOutputs; *name; ++name) {
     std::error_code ec;
     fs::remove_all(out / *name, ec);
     if (ec) throw std::runtime_error((out / *name).string() + ": cannot remove the earlier run's output: " + ec.message());
   }
+}
+
+}  // namespace
+
+void startRun(const fs::path& out) {
+  checkRunFolder(out);
+  fs::create_directories(out);
+  removeOutputs(out);
+  // What a run killed in the middle of a write left (a second Ctrl-C, a crash, the power).
+  std::vector<fs::path> stale;
+  for (auto it = fs::recursive_directory_iterator(out); it != fs::recursive_directory_iterator(); ++it)
+    if (isOurTemporary(it->path().filename().string())) stale.push_back(it->path());
+  for (const auto& p : stale) fs::remove_all(p);
   const json j = {{"format", "defectmap-run"}, {"status", "running"}, {"started", isoNowUtc()}};
   io::writeAtomic(out / "run.json", j.dump(1) + "\n");
 }
@@ -56,6 +77,7 @@ void failRun(const fs::path& out, const std::string& error) noexcept {
   try {
     json j = readRunJson(out / "run.json");
     if (j.is_null() || j.value("status", "") != "running") return;
+    removeOutputs(out);  // what the failed run had written: a partial result is not a result
     j["status"] = "failed";
     j["error"] = error;
     j["ended"] = isoNowUtc();

@@ -17,7 +17,8 @@ void checkRunFolder(const std::filesystem::path& out);
 // Creates `out` if needed, removes an earlier run's outputs and writes run.json {"status": "running"}.
 void startRun(const std::filesystem::path& out);
 
-// Marks the run in `out` failed with `error` when it was left running (best effort: never throws).
+// Marks the run in `out` failed with `error` when it was left running, and removes the final outputs it had
+// written (best effort: never throws).
 void failRun(const std::filesystem::path& out, const std::string& error) noexcept;
 
 std::string isoNowUtc();
