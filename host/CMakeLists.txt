@@ -31,6 +31,7 @@ add_library(defectmap_host STATIC
   io/calibration.cpp
   io/poses.cpp
   io/dataset.cpp
+  io/image_file.cpp
   quantify/surface_sampler.cpp
   quantify/skeleton.cpp
   quantify/crack_profile.cpp

@@ -31,6 +31,7 @@ add_executable(defectmap_tests
   host/detect/tiles_cli_test.cpp
   host/io/colmap_model_test.cpp
   host/io/dataset_test.cpp
+  host/io/image_file_test.cpp
   host/quantify/crack_test.cpp
   host/quantify/crack_profile_test.cpp
   host/quantify/area_test.cpp

@@ -3,6 +3,9 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "io/format_error.h"
+#include "io/image_file.h"
+
 namespace dm::detect {
 
 namespace fs = std::filesystem;
@@ -23,8 +26,12 @@ std::vector<MaskInstance> readFrameMasks(const fs::path& file, int width, int he
     auto lm = readLabelme(in, file.string(), classes, width, height);
     out = std::move(lm.instances);
   } else if (ext == ".png") {
-    const cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw MaskError(file.string() + ": cannot be read as an image (missing or corrupt)");
+    cv::Mat m;
+    try {
+      m = io::readImage(file, cv::IMREAD_UNCHANGED);
+    } catch (const io::FormatError& e) {
+      throw MaskError(e.what());
+    }
     if (m.channels() != 1) throw MaskError(file.string() + ": a label map must have one channel");
     if (m.cols != width || m.rows != height)
       throw MaskError(file.string() + ": label map is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +

@@ -1,5 +1,7 @@
 #include "camera.h"
 
+#include <cstdio>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <stdexcept>
@@ -109,6 +111,29 @@ void Camera::check(const std::string& what) const {
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("principal point must be finite");
   for (double d : dist)
     if (!std::isfinite(d)) fail("distortion coefficients must be finite");
+}
+
+std::string Camera::implausibility() const {
+  const double us[] = {-0.5, (width - 1) / 2.0, width - 0.5}, vs[] = {-0.5, (height - 1) / 2.0, height - 0.5};
+  const double r2max = maxRadius2();
+  for (double u : us)
+    for (double v : vs) {
+      const Eigen::Vector2d xd((u - cx) / fx, (v - cy) / fy);
+      const double rd = xd.norm();
+      if (rd < 1e-3) continue;
+      char at[64];
+      std::snprintf(at, sizeof at, "pixel (%.1f, %.1f)", u, v);
+      const auto xu = undistort(xd);
+      if (!xu) return std::string("the distortion does not invert at ") + at;
+      if (xu->squaredNorm() > r2max) return std::string("the distortion folds back inside the image, at ") + at;
+      const double ratio = xu->norm() / rd;
+      if (ratio > 4 || ratio < 0.4) {
+        char m[160];
+        std::snprintf(m, sizeof m, "the distortion puts %s %.3gx as far off axis as a pinhole would", at, ratio);
+        return m;
+      }
+    }
+  return "";
 }
 
 }  // namespace dm::geom

@@ -40,6 +40,10 @@ struct Camera {
   static Camera fromFov(int width, int height, double hfovDeg, double vfovDeg);
   // Throws std::invalid_argument naming `what` when a field is out of range.
   void check(const std::string& what) const;
+  // "" when the lens model maps the image plausibly; else what is wrong: an image corner or edge that does not
+  // undistort, lies beyond the monotonic radius, or whose ray is more than 4x or less than 0.4x as far off axis
+  // as the pinhole would put it (real lenses, fisheyes included, stay well inside that).
+  std::string implausibility() const;
 };
 
 }  // namespace dm::geom

@@ -6,10 +6,12 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
+#include <spdlog/spdlog.h>
 
 #include "calibration.h"
 #include "colmap_model.h"
 #include "format_error.h"
+#include "image_file.h"
 #include "poses.h"
 
 namespace dm::io {
@@ -291,6 +293,12 @@ Dataset loadDataset(const fs::path& file) {
       }
       if (j.contains("depth_to_rgb")) d.depthToRgb = rigid(j["depth_to_rgb"], c, "depth_to_rgb");
     }
+    for (const auto& [name, cam] : {std::pair<const char*, const geom::Camera&>{"RGB", d.rgb}, {"depth", d.depth}}) {
+      const std::string why = cam.implausibility();
+      if (!why.empty())
+        spdlog::warn("{}: the {} camera's calibration looks implausible: {} (check the distortion coefficients)",
+                     c.source, name, why);
+    }
     if (j.contains("transfer")) {
       if (!j["transfer"].is_string()) throw c.error("transfer", "expected \"srgb\", \"linear\" or \"gamma:G\"");
       try {
@@ -318,11 +326,11 @@ Dataset loadDataset(const fs::path& file) {
 }
 
 std::vector<std::uint16_t> readDepth(const Dataset& d, const Frame& f) {
-  return depthFromImage(d, f, cv::imread(f.depth.string(), cv::IMREAD_UNCHANGED));
+  return depthFromImage(d, f, readImage(f.depth, cv::IMREAD_UNCHANGED));
 }
 
 std::vector<std::uint16_t> decodeDepth(const Dataset& d, const Frame& f, const std::vector<unsigned char>& bytes) {
-  return depthFromImage(d, f, bytes.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_UNCHANGED));
+  return depthFromImage(d, f, decodeImage(bytes, cv::IMREAD_UNCHANGED, f.depth));
 }
 
 std::vector<std::uint16_t> depthFromImage(const Dataset& d, const Frame& f, const cv::Mat& m) {

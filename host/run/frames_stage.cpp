@@ -10,6 +10,7 @@
 #include "detect/classical.h"
 #include "detect/frame_masks.h"
 #include "io/format_error.h"
+#include "io/image_file.h"
 #include "progress.h"
 #include "stage_cache.h"
 #include "vote/cull.h"
@@ -35,8 +36,7 @@ std::string optionsKey(const RunConfig& c, const DatasetInput& in) {
 }
 
 cv::Mat decodeRgb(const io::Frame& f, const std::vector<unsigned char>& bytes, const geom::Camera& cam) {
-  const cv::Mat m = bytes.empty() ? cv::Mat() : cv::imdecode(bytes, cv::IMREAD_COLOR);
-  if (m.empty()) throw io::FormatError(f.rgb.string() + ": cannot be read as an image (missing or corrupt)");
+  const cv::Mat m = io::decodeImage(bytes, cv::IMREAD_COLOR, f.rgb);
   if (m.cols != cam.width || m.rows != cam.height)
     throw io::FormatError(f.rgb.string() + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
                           ", the RGB camera is " + std::to_string(cam.width) + "x" + std::to_string(cam.height));

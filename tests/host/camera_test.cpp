@@ -41,3 +41,21 @@ TEST_CASE("camera basics: behind the camera, scaling, checks", "[geom][camera]")
   c.fx = -1;
   CHECK_THROWS_AS(c.check("test camera"), std::invalid_argument);
 }
+
+TEST_CASE("camera: an implausible calibration is told from real lenses", "[camera]") {
+  auto cam = geom::Camera::fromFov(1280, 720, 80, 51);
+  CHECK(cam.implausibility().empty());
+  cam.dist = {-0.28, 0.09, 0.001, -0.0005, -0.015, 0, 0, 0};  // a typical wide-angle barrel lens
+  CHECK(cam.implausibility().empty());
+  const auto wide = synth::femtoBoltLike().depth;  // a ToF depth camera's 120 x 120 degree field
+  INFO(wide.implausibility());
+  CHECK(wide.implausibility().empty());
+  cam.dist = {1e6, 0, 0, 0, 0, 0, 0, 0};  // the whole image within a degree of the axis
+  INFO(cam.implausibility());
+  CHECK(cam.implausibility().find("the distortion does not invert at pixel (-0.5, -0.5)") != std::string::npos);
+  cam.dist = {40, 0, 0, 0, 0, 0, 0, 0};  // inverts, but squeezes the image towards the axis
+  INFO(cam.implausibility());
+  CHECK(cam.implausibility().find("as far off axis as a pinhole would") != std::string::npos);
+  cam.dist = {-2.0, 0, 0, 0, 0, 0, 0, 0};  // folds back inside the image
+  CHECK(!cam.implausibility().empty());
+}
