@@ -15,6 +15,18 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wn
 
 option(DEFECTMAP_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEFECTMAP_BUILD_BENCH "Build defectmap-bench" ON)
+# Sanitizers for the readers and the hostile-input tests: e.g. -DDEFECTMAP_SANITIZE=address,undefined
+# (float-cast-overflow is added: an out-of-range double -> int conversion is then an error, not a wrap).
+set(DEFECTMAP_SANITIZE "" CACHE STRING "sanitizers to build with (-fsanitize=...), e.g. address,undefined; empty: none")
+if(DEFECTMAP_SANITIZE)
+  set(DM_SAN -fsanitize=${DEFECTMAP_SANITIZE} -fno-omit-frame-pointer)
+  if(DEFECTMAP_SANITIZE MATCHES "undefined")
+    list(APPEND DM_SAN -fsanitize=float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow)
+  endif()
+  add_compile_options(${DM_SAN})
+  add_link_options(${DM_SAN})
+  message(STATUS "defectmap: sanitizers ${DM_SAN}")
+endif()
 
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -32,6 +32,7 @@ add_executable(defectmap_tests
   host/io/colmap_model_test.cpp
   host/io/dataset_test.cpp
   host/io/image_file_test.cpp
+  host/io/readers_fuzz_test.cpp
   host/quantify/crack_test.cpp
   host/quantify/crack_profile_test.cpp
   host/quantify/area_test.cpp

@@ -1,5 +1,6 @@
 #include "ply.h"
 
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -42,7 +43,10 @@ LabelledCloud readPly(const std::filesystem::path& path) {
   bool sawCount = false;
   while (std::getline(in, line)) {
     if (line.rfind("element vertex ", 0) == 0) {
-      count = std::stoull(line.substr(15));
+      const std::string n = line.substr(15);
+      const auto [end, ec] = std::from_chars(n.data(), n.data() + n.size(), count);
+      if (ec != std::errc() || end != n.data() + n.size())
+        throw io::FormatError(path.string() + ": the vertex count '" + n.substr(0, 32) + "' is not a number");
       sawCount = true;
     } else if (line != "end_header" && line.rfind("property", 0) == 0) {
       header += line + "\n";
@@ -51,6 +55,13 @@ LabelledCloud readPly(const std::filesystem::path& path) {
   }
   if (!sawCount || header + "end_header\n" != kHeaderProps)
     throw io::FormatError(path.string() + ": not a defectmap points.ply (expected x y z red green blue class instance)");
+  // The points announced must be in the file before anything is allocated for them.
+  const auto here = in.tellg();
+  in.seekg(0, std::ios::end);
+  const auto left = static_cast<std::size_t>(in.tellg() - here);
+  in.seekg(here);
+  if (count > left / kRecord)
+    throw io::FormatError(path.string() + ": truncated (" + std::to_string(count) + " points announced)");
   LabelledCloud c;
   std::vector<char> buf(kRecord * count);
   in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
