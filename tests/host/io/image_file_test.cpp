@@ -23,7 +23,11 @@ TEST_CASE("images: a forged size, a corrupt stream and an empty file are one err
                     Equals("big.png: the PNG declares 65535x65535 pixels, more than any camera image (134217728 at most)"));
   auto cut = png;
   cut.resize(cut.size() / 2);
-  CHECK_THROWS_WITH(io::decodeImage(cut, cv::IMREAD_UNCHANGED, "cut.png"), ContainsSubstring("cut.png: cannot be read as an image"));
+  // Truncated or damaged: told from the chunk structure before libpng sees it (libpng printed its own line first).
+  CHECK_THROWS_WITH(io::decodeImage(cut, cv::IMREAD_UNCHANGED, "cut.png"), ContainsSubstring("cut.png: not a whole PNG: truncated"));
+  auto damaged = png;
+  damaged[damaged.size() - 20] ^= 0x40;  // inside the image data
+  CHECK_THROWS_WITH(io::decodeImage(damaged, cv::IMREAD_UNCHANGED, "bad.png"), ContainsSubstring("fails its CRC (damaged)"));
   CHECK_THROWS_WITH(io::decodeImage({}, cv::IMREAD_UNCHANGED, "empty.png"), ContainsSubstring("empty.png: cannot be read"));
   CHECK_THROWS_AS(io::readImage("/nonexistent/x.png", cv::IMREAD_COLOR), io::FormatError);
 }
