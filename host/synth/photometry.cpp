@@ -3,10 +3,26 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 #include <stdexcept>
 
 namespace dm::synth {
+
+namespace {
+
+// The whole text as a number, or nothing.
+std::optional<double> wholeNumber(const std::string& text) {
+  std::size_t used = 0;
+  try {
+    const double x = std::stod(text, &used);
+    if (used == text.size()) return x;
+  } catch (const std::exception&) {
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 Photometry drawPhotometry(const PhotometryOptions& o, std::uint64_t seed) {
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 0x50F0);
@@ -33,26 +49,16 @@ Photometry drawPhotometry(const PhotometryOptions& o, std::uint64_t seed) {
   p.crackReflectanceVariation = u(0.0, 0.3);
   if (o.transfer != "random") p.transfer = TransferCurve::parse(o.transfer);
   if (o.blur != "random") {
-    std::size_t used = 0;
-    double s = -1;
-    try {
-      s = std::stod(o.blur, &used);
-    } catch (...) {
-    }
-    if (used != o.blur.size() || !(s >= 0 && s <= 10))
+    const auto sigma = wholeNumber(o.blur);
+    if (!sigma || !(*sigma >= 0 && *sigma <= 10))
       throw std::invalid_argument("blur '" + o.blur + "': expected random or a sigma in pixels from 0 to 10");
-    p.blurSigmaPx = s;
+    p.blurSigmaPx = *sigma;
   }
   if (o.jpeg != "random") {
-    std::size_t used = 0;
-    int q = -1;
-    try {
-      q = std::stoi(o.jpeg, &used);
-    } catch (...) {
-    }
-    if (used != o.jpeg.size() || q < 0 || q > 100)
+    const auto q = wholeNumber(o.jpeg);
+    if (!q || *q != std::floor(*q) || *q < 0 || *q > 100)
       throw std::invalid_argument("jpeg '" + o.jpeg + "': expected random, 0 (PNG) or a quality from 1 to 100");
-    p.jpegQuality = q;
+    p.jpegQuality = static_cast<int>(*q);
   }
   return p;
 }
