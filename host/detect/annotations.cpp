@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/classes.h"
+#include "io/json_int.h"
 
 namespace dm::detect {
 
@@ -132,8 +133,14 @@ std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source
       for (const auto& im : j.value("images", json::array())) {
         CocoImageMasks m;
         m.key = im.value("file_name", std::to_string(im.at("id").get<std::int64_t>()));
-        m.width = im.value("width", 0);
-        m.height = im.value("height", 0);
+        auto side = [&](const char* key) {
+          if (!im.contains(key)) return 0;
+          const auto v = io::wholeInt(im[key], 1, 65535);
+          if (!v) throw MaskError(source + ": image " + m.key + ": " + key + " " + im[key].dump() + " is not an image side (1..65535)");
+          return *v;
+        };
+        m.width = side("width");
+        m.height = side("height");
         images[im.at("id").get<std::int64_t>()] = m;
       }
     }
@@ -158,7 +165,9 @@ std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source
       if (seg.is_array()) {
         inst.polygons = cocoPolygons(seg, where);
       } else if (seg.is_object() && seg.contains("counts") && seg.contains("size")) {
-        const int h = seg["size"].at(0).get<int>(), w = seg["size"].at(1).get<int>();
+        const auto hs = io::wholeInt(seg["size"].at(0), 1, 65535), ws = io::wholeInt(seg["size"].at(1), 1, 65535);
+        if (!hs || !ws) throw MaskError(where + ": RLE size " + seg["size"].dump() + " is not two image sides (1..65535)");
+        const int h = *hs, w = *ws;
         if (it->second.width && (w != it->second.width || h != it->second.height))
           throw MaskError(where + ": RLE size " + std::to_string(w) + "x" + std::to_string(h) +
                           " disagrees with the image's " + std::to_string(it->second.width) + "x" +

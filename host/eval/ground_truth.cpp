@@ -6,6 +6,7 @@
 
 #include "core/classes.h"
 #include "io/format_error.h"
+#include "io/json_int.h"
 
 namespace dm::eval {
 
@@ -21,28 +22,36 @@ GroundTruth readGroundTruth(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw io::FormatError(file.string() + ": cannot be opened");
   GroundTruth gt;
+  auto whole = [&](const json& v, const char* what) {
+    const auto x = io::wholeInt(v, -1, 1 << 24);
+    if (!x) throw io::formatError(file.string(), what, v.dump().substr(0, 32) + " is not a small whole number");
+    return *x;
+  };
   try {
     const json j = json::parse(in);
     if (j.value("format", "") != "defectmap-synth-gt") throw io::formatError(file.string(), "format", "expected \"defectmap-synth-gt\"");
     for (const auto& s : j.at("surfaces")) {
       synth::Surface f;
-      f.id = s.at("id").get<int>();
+      f.id = whole(s.at("id"), "surface id");
       f.name = s.value("name", "");
       f.origin = vec3(s.at("origin"));
       f.u = vec3(s.at("u"));
       f.v = vec3(s.at("v"));
       f.width = s.at("width_mm").get<double>();
       f.height = s.at("height_mm").get<double>();
+      if (!(f.width > 0 && f.width <= 1e6 && f.height > 0 && f.height <= 1e6))
+        throw io::formatError(file.string(), "surface " + std::to_string(f.id), "width_mm and height_mm must be in (0, 1e6]");
       for (const auto& o : s.at("openings")) f.openings.push_back({o.at(0).get<double>(), o.at(1).get<double>(), o.at(2).get<double>(), o.at(3).get<double>()});
       gt.scene.surfaces.push_back(f);
     }
     for (const auto& e : j.at("defects")) {
       synth::Defect d;
-      d.id = e.at("id").get<int>();
-      d.cls = e.at("class").get<int>();
-      d.surface = e.at("surface").get<int>();
+      d.id = whole(e.at("id"), "defect id");
+      d.cls = whole(e.at("class"), "class");
+      if (d.cls < 0 || d.cls >= kClassCount) throw io::formatError(file.string(), "class", std::to_string(d.cls) + " is not one of the nine classes");
+      d.surface = whole(e.at("surface"), "surface");
       d.shape = e.value("shape", "");
-      d.group = e.value("group", -1);
+      d.group = e.contains("group") ? whole(e["group"], "group") : -1;
       for (const auto& p : e.at("surface_points")) d.points.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
       if (e.contains("widths_mm")) d.widths = e["widths_mm"].get<std::vector<double>>();
       if (d.id != static_cast<int>(gt.defects.size()) || d.surface < 0 || d.surface >= static_cast<int>(gt.scene.surfaces.size()) ||

@@ -28,6 +28,14 @@ double number(const json& j, const char* key, const std::string& source, const s
   return v;
 }
 
+// An image side in pixels: a whole number in 1..65535 (a cast of anything else to int is undefined).
+int side(const json& j, const char* key, const std::string& source, const std::string& where) {
+  const double v = number(j, key, source, where);
+  if (v != std::floor(v) || v < 1 || v > 65535)
+    throw formatError(source, where, std::string("'") + key + "' must be a whole number of pixels from 1 to 65535");
+  return static_cast<int>(v);
+}
+
 const json& member(const json& j, const char* key, const std::string& source, const std::string& where) {
   if (!j.is_object() || !j.contains(key)) throw formatError(source, where, std::string("missing '") + key + "'");
   return j[key];
@@ -59,8 +67,8 @@ geom::Camera k4aStructCamera(const json& cam, const std::string& source, const s
   const json& in = member(cam, "intrinsics", source, where);
   const json& p = in.contains("parameters") ? in["parameters"] : in;
   geom::Camera c;
-  c.width = static_cast<int>(number(cam, "width", source, where));
-  c.height = static_cast<int>(number(cam, "height", source, where));
+  c.width = side(cam, "width", source, where);
+  c.height = side(cam, "height", source, where);
   c.cx = number(p, "cx", source, where);
   c.cy = number(p, "cy", source, where);
   c.fx = number(p, "fx", source, where);
@@ -87,8 +95,8 @@ void checkRotation(const geom::Pose& p, const std::string& source, const std::st
 // Raw k4a calibration (normalized, corner origin) for a capture of width x height.
 geom::Camera k4aRawCamera(const json& cam, const std::string& source, int width, int height) {
   const std::string where = "camera " + (cam.contains("Location") ? cam["Location"].dump() : std::string("?"));
-  const int sw = static_cast<int>(number(cam, "SensorWidth", source, where));
-  const int sh = static_cast<int>(number(cam, "SensorHeight", source, where));
+  const int sw = side(cam, "SensorWidth", source, where);
+  const int sh = side(cam, "SensorHeight", source, where);
   const json& intr = member(cam, "Intrinsics", source, where);
   const auto p = numbers(member(intr, "ModelParameters", source, where), 15, source, where + " ModelParameters");
   if (width == 0) width = sw;
@@ -146,8 +154,8 @@ geom::Camera readOpen3dIntrinsic(std::istream& in, const std::string& source) {
   const json j = parseJson(in, source);
   const auto m = numbers(member(j, "intrinsic_matrix", source, ""), 9, source, "intrinsic_matrix");
   geom::Camera c;
-  c.width = static_cast<int>(number(j, "width", source, ""));
-  c.height = static_cast<int>(number(j, "height", source, ""));
+  c.width = side(j, "width", source, "");
+  c.height = side(j, "height", source, "");
   c.fx = m[0];
   c.fy = m[4];
   c.cx = m[6];
@@ -199,8 +207,8 @@ RgbdCalibration readRealSense(std::istream& in, const std::string& source) {
   auto cam = [&](const char* key) {
     const json& c = member(j, key, source, "");
     geom::Camera g;
-    g.width = static_cast<int>(number(c, "width", source, key));
-    g.height = static_cast<int>(number(c, "height", source, key));
+    g.width = side(c, "width", source, key);
+    g.height = side(c, "height", source, key);
     g.fx = number(c, "fx", source, key);
     g.fy = number(c, "fy", source, key);
     g.cx = number(c, "ppx", source, key);

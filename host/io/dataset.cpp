@@ -49,6 +49,14 @@ double num(const json& j, const char* key, const Ctx& c, const std::string& wher
   return j[key].get<double>();
 }
 
+// An image side in pixels: a whole number in 1..65535 (a cast of anything else to int is undefined).
+int pixels(const json& j, const char* key, const Ctx& c, const std::string& where) {
+  const double v = num(j, key, c, where);
+  if (v != std::floor(v) || v < 1 || v > 65535)
+    throw c.error(where, std::string("'") + key + "' must be a whole number of pixels from 1 to 65535");
+  return static_cast<int>(v);
+}
+
 std::ifstream openFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   if (!in) throw FormatError(p.string() + ": cannot be opened");
@@ -60,7 +68,7 @@ geom::Camera camera(const json& j, const Ctx& c, const std::string& where) {
     onlyKeys(j, {"k_file", "width", "height"}, c, where);
     const fs::path p = c.path(j["k_file"], where + ".k_file");
     auto in = openFile(p);
-    return readKFile(in, p.string(), static_cast<int>(num(j, "width", c, where)), static_cast<int>(num(j, "height", c, where)));
+    return readKFile(in, p.string(), pixels(j, "width", c, where), pixels(j, "height", c, where));
   }
   if (j.contains("open3d")) {
     onlyKeys(j, {"open3d"}, c, where);
@@ -71,8 +79,8 @@ geom::Camera camera(const json& j, const Ctx& c, const std::string& where) {
   onlyKeys(j, {"model", "width", "height", "fx", "fy", "cx", "cy", "distortion"}, c, where);
   if (j.value("model", "opencv") != "opencv") throw c.error(where, "model must be \"opencv\" (pinhole + OpenCV distortion)");
   geom::Camera g;
-  g.width = static_cast<int>(num(j, "width", c, where));
-  g.height = static_cast<int>(num(j, "height", c, where));
+  g.width = pixels(j, "width", c, where);
+  g.height = pixels(j, "height", c, where);
   g.fx = num(j, "fx", c, where);
   g.fy = num(j, "fy", c, where);
   g.cx = num(j, "cx", c, where);
@@ -270,13 +278,15 @@ Dataset loadDataset(const fs::path& file) {
       auto cin = openFile(p);
       const std::string format = cal.value("format", "");
       RgbdCalibration k;
-      if (format == "azure_kinect" || format == "femto_bolt")
-        k = readAzureKinect(cin, p.string(), cal.value("color_width", 0), cal.value("color_height", 0),
-                            cal.value("depth_width", 0), cal.value("depth_height", 0));
-      else if (format == "realsense")
+      if (format == "azure_kinect" || format == "femto_bolt") {
+        auto size = [&](const char* key) { return cal.contains(key) ? pixels(cal, key, c, "calibration") : 0; };
+        k = readAzureKinect(cin, p.string(), size("color_width"), size("color_height"), size("depth_width"),
+                            size("depth_height"));
+      } else if (format == "realsense") {
         k = readRealSense(cin, p.string());
-      else
+      } else {
         throw c.error("calibration.format", "unknown '" + format + "' (azure_kinect, femto_bolt, realsense)");
+      }
       d.rgb = k.rgb;
       d.depthRegistered = !k.depth;
       d.depth = k.depth.value_or(k.rgb);

@@ -58,7 +58,7 @@ cv::Mat decodeImage(const std::vector<unsigned char>& bytes, int flags, const st
   static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   if (bytes.size() >= 24 && std::equal(kPng, kPng + 8, bytes.begin())) {
     const long long w = bigEndian32(&bytes[16]), h = bigEndian32(&bytes[20]);
-    if (w * h > kMaxImagePixels)
+    if (static_cast<double>(w) * static_cast<double>(h) > static_cast<double>(kMaxImagePixels))
       throw FormatError(file.string() + ": the PNG declares " + std::to_string(w) + "x" + std::to_string(h) +
                         " pixels, more than any camera image (" + std::to_string(kMaxImagePixels) + " at most)");
     const std::string damage = pngDamage(bytes);

@@ -337,10 +337,12 @@ DefectIndex::DefectIndex(const Scene& scene, const std::vector<Defect>& defects,
     g.cells.resize(static_cast<std::size_t>(g.nx) * g.ny);
   }
   auto add = [&](int id, Grid& g, Vector2d lo, Vector2d hi) {
-    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x() / cell)));
-    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y() / cell)));
-    const int x1 = std::min(g.nx - 1, static_cast<int>(std::floor(hi.x() / cell)));
-    const int y1 = std::min(g.ny - 1, static_cast<int>(std::floor(hi.y() / cell)));
+    // Clamped before the cast: a defect far off its surface (a hostile gt.json) must not overflow an int.
+    auto at = [&](double v, int n) {
+      return std::isfinite(v) ? static_cast<int>(std::clamp(std::floor(v / cell), -1.0, double(n))) : -1;
+    };
+    const int x0 = std::max(0, at(lo.x(), g.nx)), y0 = std::max(0, at(lo.y(), g.ny));
+    const int x1 = std::min(g.nx - 1, at(hi.x(), g.nx)), y1 = std::min(g.ny - 1, at(hi.y(), g.ny));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         auto& c = g.cells[static_cast<std::size_t>(y) * g.nx + x];

@@ -97,6 +97,18 @@ TEST_CASE("COCO and labelme: bad input is an error naming the file and the annot
                     ContainsSubstring("a.json: shape 0: class 'rust' is not mapped"));
 }
 
+TEST_CASE("COCO: image sizes and RLE sizes are image sides, never an overflowing cast", "[detect][coco]") {
+  for (const char* w : {"1e30", "-4", "2.5", "70000"}) {
+    std::istringstream in(std::string(R"({"images": [{"id": 1, "file_name": "a.png", "width": )") + w +
+                          R"(, "height": 3}], "categories": [{"id": 0, "name": "crack"}], "annotations": []})");
+    CHECK_THROWS_WITH(readCoco(in, "c.json", ClassMap::identity()), ContainsSubstring("c.json: image a.png: width"));
+  }
+  std::istringstream rle(R"({"images": [{"id": 1, "file_name": "a.png", "width": 4, "height": 3}],
+    "categories": [{"id": 0, "name": "crack"}],
+    "annotations": [{"id": 1, "image_id": 1, "category_id": 0, "segmentation": {"counts": "525", "size": [3e20, 4]}}]})");
+  CHECK_THROWS_WITH(readCoco(rle, "r.json", ClassMap::identity()), ContainsSubstring("RLE size [3e+20,4] is not two image sides"));
+}
+
 TEST_CASE("labelme: the declared size is checked before anything is drawn", "[detect][labelme]") {
   // A 500-byte file declaring a 30000 x 30000 image with a few mask shapes once made the reader allocate a
   // full-size mask per shape (about 900 MB each) before the size was compared with the image's.

@@ -47,6 +47,20 @@ TEST_CASE("plain K files, with and without distortion", "[io][calibration]") {
   CHECK(errorOf([&] { io::readKFile(shortK, "K.txt", 640, 480); }).find("got 5 numbers") != std::string::npos);
 }
 
+TEST_CASE("calibration image sizes are whole pixel counts in range, never an overflowing cast", "[io][calibration]") {
+  // Found by the fuzz loop under UBSan: a width of 2^32 was cast to int.
+  for (const char* w : {"4294967296", "0", "-3", "640.5", "1e30"}) {
+    std::istringstream in(std::string(R"({"width": )") + w + R"(, "height": 480, "intrinsic_matrix": [585, 0, 0, 0, 585, 0, 320, 240, 1]})");
+    CHECK(errorOf([&] { io::readOpen3dIntrinsic(in, "cam.json"); }) == "cam.json: 'width' must be a whole number of pixels from 1 to 65535");
+  }
+  const fs::path dir = fs::temp_directory_path() / "dm_dataset_sides";
+  fs::create_directories(dir);
+  write(dir / "dataset.json", R"({"rgb_camera": {"width": 1e11, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240},
+    "frames": []})");
+  CHECK(errorOf([&] { io::loadDataset(dir / "dataset.json"); }).find("'width' must be a whole number of pixels") != std::string::npos);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("Azure Kinect / Femto Bolt calibration: p2 is stored before p1", "[io][calibration]") {
   // The SDK struct form (pixels, OpenCV centre origin), depth_to_color in mm.
   std::istringstream s(test::kAzureKinectCalibration);

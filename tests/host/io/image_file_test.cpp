@@ -21,6 +21,10 @@ TEST_CASE("images: a forged size, a corrupt stream and an empty file are one err
   for (int k : {16, 20}) forged[k] = 0, forged[k + 1] = 0, forged[k + 2] = 0xff, forged[k + 3] = 0xff;
   CHECK_THROWS_WITH(io::decodeImage(forged, cv::IMREAD_UNCHANGED, "big.png"),
                     Equals("big.png: the PNG declares 65535x65535 pixels, more than any camera image (134217728 at most)"));
+  // 0xffffffff x 0xffffffff: the product overflowed a 64-bit int and slipped past the check.
+  for (int k : {16, 20}) forged[k] = forged[k + 1] = forged[k + 2] = forged[k + 3] = 0xff;
+  CHECK_THROWS_WITH(io::decodeImage(forged, cv::IMREAD_UNCHANGED, "huge.png"),
+                    ContainsSubstring("huge.png: the PNG declares 4294967295x4294967295 pixels"));
   auto cut = png;
   cut.resize(cut.size() / 2);
   // Truncated or damaged: told from the chunk structure before libpng sees it (libpng printed its own line first).
