@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "robust_stats.h"
 #include "skeleton.h"
 #include "surface_sampler.h"
 
@@ -17,13 +18,6 @@ namespace {
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + v.size() / 2;
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 bool inside(const cv::Mat& region, double x, double y) {
   const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
@@ -113,7 +107,6 @@ struct Track {
   Vector2d centre, normal;
   LocalPlane plane;
   std::optional<ProfileSamples> samples;
-  double maskPx = 0;
   double maskMinus = 0, maskPlus = 0;  // the mask's edges along the normal from the centre (px)
 };
 
@@ -143,14 +136,13 @@ void refineNormals(std::vector<Track>& tracks, int h) {
   for (std::size_t i = 0; i < tracks.size(); ++i) tracks[i].normal = normals[i];
 }
 
-// Samples every track along its normal, finds the crack's darkest offsets, smooths them along the chain and
-// moves the centres onto the crack. Tracks whose profile leaves the image are dropped.
+// Samples every track along its normal and returns the crack's darkest offsets from its centre, smoothed along
+// the chain (0 where they scatter). Tracks whose profile leaves the image are dropped.
 std::vector<double> centreTracks(const cv::Mat& region, const LinearImage& img, std::vector<Track>& tracks) {
   std::vector<Track> kept;
   std::vector<double> raw;
   for (auto& t : tracks) {
     const auto [dm, dp] = maskExtent(region, t.centre, t.normal);
-    t.maskPx = dm + dp + 0.25;
     t.maskMinus = dm, t.maskPlus = dp;
     t.samples = sampleProfile(img, t.centre, t.normal, std::max(dm, dp));
     if (!t.samples) continue;
@@ -200,7 +192,8 @@ struct Crossings {
   }
 };
 
-// The chain's profiles: every profileStepPx along the skeleton, put onto the crack and across it (twice), measured.
+// The chain's profiles: every profileStepPx along the skeleton, across the line of a dozen neighbours, measured
+// over the mask's width.
 void chainProfiles(const cv::Mat& region, const LinearImage& img, const SurfaceSampler& sampler,
                    const std::vector<Vector2d>& pts, const ChainSurface& cs, int chain, const CrackOptions& o,
                    const Crossings& crossings, CrackMeasurement& m) {
@@ -212,7 +205,7 @@ void chainProfiles(const cv::Mat& region, const LinearImage& img, const SurfaceS
     Vector2d t = pts[b] - pts[a];
     if (t.norm() < 1e-6) continue;
     t.normalize();
-    tracks.push_back({i, pts[i], Vector2d(-t.y(), t.x()), *cs.planes[i], std::nullopt, 0});
+    tracks.push_back({i, pts[i], Vector2d(-t.y(), t.x()), *cs.planes[i], std::nullopt});
   }
   const std::size_t first = m.profiles.size();
   // The profiles stay on the mask's centre line: moved onto each stretch's darkest line they would follow dark
@@ -233,7 +226,7 @@ void chainProfiles(const cv::Mat& region, const LinearImage& img, const SurfaceS
     if (crossings.hit(t.centre + 0.5 * (lo + hi) * t.normal, t.normal, 0.5 * (hi - lo))) continue;
     auto pr = measureAt(*t.samples, std::clamp(offsets[k], lo + 1, hi - 1), lo, hi);
     if (!pr) continue;
-    pr->maskPx = t.maskPx;
+    pr->maskPx = t.maskMinus + t.maskPlus + 0.25;
     m.profiles.push_back({std::move(*pr), *p, (*p1 - *p0).norm() / 2, chain, t.order});
   }
   alongChain(m.profiles, first);

@@ -5,41 +5,29 @@
 #include <cmath>
 #include <numeric>
 
+#include "robust_stats.h"
+
 namespace dm::quantify {
 
 namespace {
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + v.size() / 2;
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
 // Least-squares line a + b s through (s, v).
 struct Line {
   double a = 0, b = 0;
-  int n = 0;
-  double rmsResidual = 0;
 };
 Line fitLine(const std::vector<double>& s, const std::vector<double>& v) {
   Line l;
-  l.n = static_cast<int>(s.size());
-  if (l.n < 2) return l;
+  const int n = static_cast<int>(s.size());
+  if (n < 2) return l;
   double ms = 0, mv = 0;
-  for (int i = 0; i < l.n; ++i) ms += s[i], mv += v[i];
-  ms /= l.n, mv /= l.n;
+  for (int i = 0; i < n; ++i) ms += s[i], mv += v[i];
+  ms /= n, mv /= n;
   double sss = 0, ssv = 0;
-  for (int i = 0; i < l.n; ++i) sss += (s[i] - ms) * (s[i] - ms), ssv += (s[i] - ms) * (v[i] - mv);
+  for (int i = 0; i < n; ++i) sss += (s[i] - ms) * (s[i] - ms), ssv += (s[i] - ms) * (v[i] - mv);
   l.b = sss > 0 ? ssv / sss : 0;
   l.a = mv - l.b * ms;
-  double r = 0;
-  for (int i = 0; i < l.n; ++i) r += std::pow(v[i] - l.a - l.b * s[i], 2);
-  l.rmsResidual = std::sqrt(r / std::max(1, l.n - 2));
   return l;
 }
-
-double Phi(double x) { return 0.5 * std::erfc(-x * 0.7071067811865476); }
 
 }  // namespace
 
@@ -54,11 +42,9 @@ float LinearImage::at(double x, double y) const {
 
 namespace {
 
-double blurMargin(const ProfileOptions& o) { return 2 * o.blurMaxPx + 1; }
-
 double farEdge(double maskHalf, const ProfileOptions& o) {
   const double search = maskHalf + 3;  // the crack's centre lies within the mask, give or take
-  return search + maskHalf + blurMargin(o) + o.flankPx + 2;
+  return search + maskHalf + blurMarginPx(o) + o.flankPx + 2;
 }
 
 // The background line through the samples within [lo, hi] of |s - at| on both sides (at least 4 each).
@@ -173,18 +159,7 @@ double matchedCentre(const ProfileSamples& p, const std::vector<double>& d, doub
   return best;
 }
 
-double darkExtent(const ProfileSamples& p, double offset, const ProfileOptions& o) {
-  const auto f = againstOuter(p, o);
-  if (!f) return 0;
-  const int N = static_cast<int>(p.s.size()), half = std::max(1, static_cast<int>(std::lround(0.75 / o.step)));
-  const int c = indexAt(p, offset);
-  int lo = c, hi = c;
-  while (lo > 0 && smoothAt(f->d, lo - 1, half) > 2 * f->noise) --lo;
-  while (hi + 1 < N && smoothAt(f->d, hi + 1, half) > 2 * f->noise) ++hi;
-  return p.s[hi] - p.s[lo];
-}
-
-double blurMarginPx(const ProfileOptions& o) { return blurMargin(o); }
+double blurMarginPx(const ProfileOptions& o) { return 2 * o.blurMaxPx + 1; }
 
 std::optional<CrackProfile> measureAt(const ProfileSamples& p, double offset, double lo, double hi, const ProfileOptions& o) {
   const int N = static_cast<int>(p.s.size());
@@ -202,12 +177,10 @@ std::optional<CrackProfile> measureAt(const ProfileSamples& p, double offset, do
   for (int i = 0; i < N; ++i)
     if (p.s[i] >= wl && p.s[i] <= wh) D += d[i] * o.step, ++inWindow;
   const double windowPx = inWindow * o.step;
-  out.pixel = p.centre + offset * p.normal;
   out.deficitPx = D;
   out.noise = f->noise;
   // Independent pixels: about one per pixel of window; the background line's error spreads over the window.
   out.deficitSigmaPx = f->noise * std::sqrt(windowPx + windowPx * windowPx / (2 * o.flankPx));
-  out.extentPx = darkExtent(p, offset, o);
   {  // full width at half the (smoothed) depth, counted in samples
     const int half = std::max(1, static_cast<int>(std::lround(0.75 / o.step))), c = indexAt(p, offset);
     const double peak = smoothAt(d, c, half);
@@ -260,10 +233,6 @@ std::optional<Plateau> plateauOf(const CrackProfile& p) {
   if (edges == 0) return std::nullopt;
   pl.blurPx = rises / edges;
   return pl;
-}
-
-double barModel(double s, double c, double w, double sigma) {
-  return 1 - c * (Phi((s + 0.5 * w) / sigma) - Phi((s - 0.5 * w) / sigma));
 }
 
 }  // namespace dm::quantify

@@ -3,9 +3,9 @@
 // C = 1 - rho over w, and the camera blurs that bar: in linear light, with Phi the normal CDF,
 //   I(s) = B(s) (1 - C [Phi((s - x0 + w/2) / sigma) - Phi((s - x0 - w/2) / sigma)])
 // for s across the crack (px) and sigma the optics' and the pixel's blur. The deficit integral
-// D = Integral (B - I) / B ds = C w does not depend on the blur; where the crack is wide enough the model also
-// gives C and sigma, and with sigma known, C where it is a little wider than the blur. Nothing of it comes from
-// the mask except where to look: the crack's centre, extent and background are found in the profile itself.
+// D = Integral (B - I) / B ds = C w does not depend on the blur; where the crack is several blurs wide its flat
+// middle shows C and its edges' rise sigma (plateauOf). The mask says where to look (the window across the
+// crack); the background and the crack's darkest line are found in the profile itself.
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -31,11 +31,9 @@ struct LinearImage {
 };
 
 struct CrackProfile {
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // the crack's centre found on the profile (full image)
   double deficitPx = 0;        // D = C w (px)
   double deficitSigmaPx = 0;   // its 1-sigma from the background's noise over the window and the background fit
   double noise = 0;            // background sigma per pixel, relative to the background
-  double extentPx = 0;         // where the profile is measurably dark (px), from the profile alone
   double fwhmPx = 0;           // its full width at half its depth (px), from the profile alone
   double windowPx = 0;         // the deficit's window across the crack (px)
   double centroidPx = 0;       // the deficit's centroid in the window, from the centre (px): where the model sits
@@ -66,9 +64,6 @@ std::optional<ProfileSamples> sampleProfile(const LinearImage& image, const Eige
 // Where along the profile the crack is darkest (px from the centre), within the mask give or take 3 px. Noisy
 // on a faint crack: the caller smooths these along the crack before measuring at them.
 double darkestOffset(const ProfileSamples& samples, const ProfileOptions& options = {});
-// How far around `offset` the profile is measurably dark (twice its flanks' noise), px. Noisy, and drawn to dark
-// texture beside the crack: the caller smooths it along the crack before choosing windows with it.
-double darkExtent(const ProfileSamples& samples, double offset, const ProfileOptions& options = {});
 // The profile measured over the window [lo, hi] (px from the samples' centre, around `offset`, the crack's
 // centre): the background fitted on both flanks outside it, the deficit and its noise, the half-depth width.
 // nullopt where either flank has no background. The window is the caller's and must not follow each profile's
@@ -77,9 +72,6 @@ std::optional<CrackProfile> measureAt(const ProfileSamples& samples, double offs
                                       const ProfileOptions& options = {});
 // How far beyond a crack's edge its blurred image still reaches (px): three of the widest blur expected, and one.
 double blurMarginPx(const ProfileOptions& options = {});
-
-// The model's value at s (px from the centroid) for contrast C, width w and blur sigma.
-double barModel(double s, double contrast, double width, double sigma);
 
 // Where the crack is resolved (several blurs wide), what its profile shows directly: the deficit on its flat
 // middle (the contrast, short of it by the blur's leak from the edges) and the blur from its edges' rise

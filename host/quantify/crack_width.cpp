@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "robust_stats.h"
+
 namespace dm::quantify {
 
 namespace {
@@ -16,13 +18,6 @@ constexpr double kCellMm = 5;       // fusion cells on the crack's surface
 constexpr double kResolvedPx = 8;   // half-depth width of a profile that shows its crack's flat middle
 constexpr int kMinResolved = 10;    // profiles for a crack's own contrast
 constexpr double kMinCalibrationContrast = 0.3;
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + v.size() / 2;
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
 
 Vector3d toWorld(const geom::Pose& worldToCam, const Vector3d& pc) { return worldToCam.R.transpose() * (pc - worldToCam.t); }
 

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <mutex>
 
 #include "core/classes.h"
@@ -109,8 +110,9 @@ Widths crackWidths(const Reconstruction& recon, const Measurements& m, const qua
   w.fused.resize(views.size());
   for (std::size_t i = 0; i < views.size(); ++i)
     if (!views[i].empty()) w.fused[i] = quantify::fuseWidth(views[i], w.calibration.cracks[i], w.calibration, o);
+  const auto cracks = std::count_if(views.begin(), views.end(), [](const auto& v) { return !v.empty(); });
   spdlog::info("quantify: crack profiles' blur {:.2f} px; {} of {} cracks show their contrast", w.calibration.blurPx,
-               w.calibration.cracksWithContrast, views.size());
+               w.calibration.cracksWithContrast, cracks);
   return w;
 }
 
