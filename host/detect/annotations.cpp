@@ -135,7 +135,7 @@ std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source
         m.key = im.value("file_name", std::to_string(im.at("id").get<std::int64_t>()));
         auto side = [&](const char* key) {
           if (!im.contains(key)) return 0;
-          const auto v = io::wholeInt(im[key], 1, 65535);
+          const auto v = io::imageSide(im[key]);
           if (!v) throw MaskError(source + ": image " + m.key + ": " + key + " " + im[key].dump() + " is not an image side (1..65535)");
           return *v;
         };
@@ -165,7 +165,7 @@ std::vector<CocoImageMasks> readCoco(std::istream& in, const std::string& source
       if (seg.is_array()) {
         inst.polygons = cocoPolygons(seg, where);
       } else if (seg.is_object() && seg.contains("counts") && seg.contains("size")) {
-        const auto hs = io::wholeInt(seg["size"].at(0), 1, 65535), ws = io::wholeInt(seg["size"].at(1), 1, 65535);
+        const auto hs = io::imageSide(seg["size"].at(0)), ws = io::imageSide(seg["size"].at(1));
         if (!hs || !ws) throw MaskError(where + ": RLE size " + seg["size"].dump() + " is not two image sides (1..65535)");
         const int h = *hs, w = *ws;
         if (it->second.width && (w != it->second.width || h != it->second.height))

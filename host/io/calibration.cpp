@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "format_error.h"
+#include "json_int.h"
 
 namespace dm::io {
 
@@ -28,12 +29,12 @@ double number(const json& j, const char* key, const std::string& source, const s
   return v;
 }
 
-// An image side in pixels: a whole number in 1..65535 (a cast of anything else to int is undefined).
+// An image side in pixels (a cast of anything else to int is undefined).
 int side(const json& j, const char* key, const std::string& source, const std::string& where) {
-  const double v = number(j, key, source, where);
-  if (v != std::floor(v) || v < 1 || v > 65535)
-    throw formatError(source, where, std::string("'") + key + "' must be a whole number of pixels from 1 to 65535");
-  return static_cast<int>(v);
+  number(j, key, source, where);  // present and finite
+  const auto v = imageSide(j[key]);
+  if (!v) throw formatError(source, where, std::string("'") + key + "' must be a whole number of pixels from 1 to 65535");
+  return *v;
 }
 
 const json& member(const json& j, const char* key, const std::string& source, const std::string& where) {

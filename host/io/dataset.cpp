@@ -11,6 +11,7 @@
 #include "calibration.h"
 #include "colmap_model.h"
 #include "format_error.h"
+#include "json_int.h"
 #include "image_file.h"
 #include "poses.h"
 
@@ -49,12 +50,12 @@ double num(const json& j, const char* key, const Ctx& c, const std::string& wher
   return j[key].get<double>();
 }
 
-// An image side in pixels: a whole number in 1..65535 (a cast of anything else to int is undefined).
+// An image side in pixels (a cast of anything else to int is undefined).
 int pixels(const json& j, const char* key, const Ctx& c, const std::string& where) {
-  const double v = num(j, key, c, where);
-  if (v != std::floor(v) || v < 1 || v > 65535)
-    throw c.error(where, std::string("'") + key + "' must be a whole number of pixels from 1 to 65535");
-  return static_cast<int>(v);
+  num(j, key, c, where);  // present and a number
+  const auto v = imageSide(j[key]);
+  if (!v) throw c.error(where, std::string("'") + key + "' must be a whole number of pixels from 1 to 65535");
+  return *v;
 }
 
 std::ifstream openFile(const fs::path& p) {
@@ -252,6 +253,63 @@ std::vector<std::optional<geom::Pose>> posesByName(const ColmapModel& m, const s
   return out;
 }
 
+namespace {
+
+// The cameras and the rig: from a device's calibration file, or from rgb_camera / depth_camera / depth_to_rgb;
+// an implausible lens model is a warning.
+void loadCameras(const json& j, const Ctx& c, Dataset& d) {
+  if (j.contains("calibration")) {
+    const json& cal = j["calibration"];
+    onlyKeys(cal, {"format", "path", "color_width", "color_height", "depth_width", "depth_height"}, c, "calibration");
+    const fs::path p = c.path(cal.value("path", json()), "calibration.path");
+    auto cin = openFile(p);
+    const std::string format = cal.value("format", "");
+    RgbdCalibration k;
+    if (format == "azure_kinect" || format == "femto_bolt") {
+      auto size = [&](const char* key) { return cal.contains(key) ? pixels(cal, key, c, "calibration") : 0; };
+      k = readAzureKinect(cin, p.string(), size("color_width"), size("color_height"), size("depth_width"),
+                          size("depth_height"));
+    } else if (format == "realsense") {
+      k = readRealSense(cin, p.string());
+    } else {
+      throw c.error("calibration.format", "unknown '" + format + "' (azure_kinect, femto_bolt, realsense)");
+    }
+    d.rgb = k.rgb;
+    d.depthRegistered = !k.depth;
+    d.depth = k.depth.value_or(k.rgb);
+    d.depthToRgb = k.depthToRgb;
+    if (k.depthScaleMm) d.depthScaleMm = *k.depthScaleMm;
+  } else {
+    if (!j.contains("rgb_camera")) throw c.error("", "needs \"rgb_camera\" or \"calibration\"");
+    d.rgb = camera(j["rgb_camera"], c, "rgb_camera");
+    if (!j.contains("depth_camera") || j["depth_camera"] == "registered") {
+      d.depthRegistered = true;
+      d.depth = d.rgb;
+    } else {
+      d.depth = camera(j["depth_camera"], c, "depth_camera");
+    }
+    if (j.contains("depth_to_rgb")) d.depthToRgb = rigid(j["depth_to_rgb"], c, "depth_to_rgb");
+  }
+  for (const auto& [name, cam] : {std::pair<const char*, const geom::Camera&>{"RGB", d.rgb}, {"depth", d.depth}}) {
+    const std::string why = cam.implausibility();
+    if (!why.empty())
+      spdlog::warn("{}: the {} camera's calibration looks implausible: {} (check the distortion coefficients)",
+                   c.source, name, why);
+  }
+}
+
+TransferCurve transferOf(const json& j, const Ctx& c) {
+  if (!j.contains("transfer")) return {};
+  if (!j["transfer"].is_string()) throw c.error("transfer", "expected \"srgb\", \"linear\" or \"gamma:G\"");
+  try {
+    return TransferCurve::parse(j["transfer"].get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    throw c.error("transfer", e.what());
+  }
+}
+
+}  // namespace
+
 Dataset loadDataset(const fs::path& file) {
   Dataset d;
   d.file = fs::is_directory(file) ? file / "dataset.json" : file;
@@ -271,52 +329,8 @@ Dataset loadDataset(const fs::path& file) {
              c, "");
     if (j.value("format", "defectmap-dataset") != "defectmap-dataset") throw c.error("format", "expected \"defectmap-dataset\"");
     if (j.value("version", 1) != 1) throw c.error("version", "only version 1 is known");
-    if (j.contains("calibration")) {
-      const json& cal = j["calibration"];
-      onlyKeys(cal, {"format", "path", "color_width", "color_height", "depth_width", "depth_height"}, c, "calibration");
-      const fs::path p = c.path(cal.value("path", json()), "calibration.path");
-      auto cin = openFile(p);
-      const std::string format = cal.value("format", "");
-      RgbdCalibration k;
-      if (format == "azure_kinect" || format == "femto_bolt") {
-        auto size = [&](const char* key) { return cal.contains(key) ? pixels(cal, key, c, "calibration") : 0; };
-        k = readAzureKinect(cin, p.string(), size("color_width"), size("color_height"), size("depth_width"),
-                            size("depth_height"));
-      } else if (format == "realsense") {
-        k = readRealSense(cin, p.string());
-      } else {
-        throw c.error("calibration.format", "unknown '" + format + "' (azure_kinect, femto_bolt, realsense)");
-      }
-      d.rgb = k.rgb;
-      d.depthRegistered = !k.depth;
-      d.depth = k.depth.value_or(k.rgb);
-      d.depthToRgb = k.depthToRgb;
-      if (k.depthScaleMm) d.depthScaleMm = *k.depthScaleMm;
-    } else {
-      if (!j.contains("rgb_camera")) throw c.error("", "needs \"rgb_camera\" or \"calibration\"");
-      d.rgb = camera(j["rgb_camera"], c, "rgb_camera");
-      if (!j.contains("depth_camera") || j["depth_camera"] == "registered") {
-        d.depthRegistered = true;
-        d.depth = d.rgb;
-      } else {
-        d.depth = camera(j["depth_camera"], c, "depth_camera");
-      }
-      if (j.contains("depth_to_rgb")) d.depthToRgb = rigid(j["depth_to_rgb"], c, "depth_to_rgb");
-    }
-    for (const auto& [name, cam] : {std::pair<const char*, const geom::Camera&>{"RGB", d.rgb}, {"depth", d.depth}}) {
-      const std::string why = cam.implausibility();
-      if (!why.empty())
-        spdlog::warn("{}: the {} camera's calibration looks implausible: {} (check the distortion coefficients)",
-                     c.source, name, why);
-    }
-    if (j.contains("transfer")) {
-      if (!j["transfer"].is_string()) throw c.error("transfer", "expected \"srgb\", \"linear\" or \"gamma:G\"");
-      try {
-        d.transfer = TransferCurve::parse(j["transfer"].get<std::string>());
-      } catch (const std::invalid_argument& e) {
-        throw c.error("transfer", e.what());
-      }
-    }
+    loadCameras(j, c, d);
+    d.transfer = transferOf(j, c);
     if (j.contains("depth_scale_mm")) d.depthScaleMm = num(j, "depth_scale_mm", c, "");
     if (!(d.depthScaleMm > 0 && d.depthScaleMm < 1000)) throw c.error("depth_scale_mm", "must be > 0 (mm per depth unit; TUM: 0.2)");
     if (j.contains("depth_invalid"))

@@ -24,4 +24,10 @@ inline std::optional<int> wholeInt(const nlohmann::json& v, long long lo, long l
   return std::nullopt;
 }
 
+// The widest image side a reader accepts (px).
+inline constexpr int kMaxImageSide = 65535;
+
+// `v` as an image side in pixels: a whole number in 1..kMaxImageSide, else nullopt.
+inline std::optional<int> imageSide(const nlohmann::json& v) { return wholeInt(v, 1, kMaxImageSide); }
+
 }  // namespace dm::io
