@@ -1,7 +1,5 @@
 #include "dataset_stage.h"
 
-#include <spdlog/spdlog.h>
-
 #include <algorithm>
 #include <sstream>
 
@@ -40,9 +38,6 @@ void requireMasks(const io::Dataset& ds) {
   if (!missing.empty())
     throw std::runtime_error(ds.file.string() + ": frame '" + missing.front() + "' has no masks (" +
                              std::to_string(missing.size()) + " frames lack them)");
-  // Every mask file empty is a result (a clean structure, or a model that found nothing), not an error.
-  if (std::all_of(ds.frames.begin(), ds.frames.end(), [](const io::Frame& f) { return fs::file_size(f.masks) == 0; }))
-    spdlog::warn("{}: the mask files hold no detections at all: the run will report no defects", ds.file.string());
 }
 
 }  // namespace

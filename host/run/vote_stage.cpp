@@ -71,7 +71,9 @@ VoteResult voteStage(const RunContext& ctx, const DatasetInput& in, const FrameS
   if (cfg.resume)
     if (auto b = BlobReader::open(file, r.key)) r.resumed = b->get(r.votes) && r.votes.size() == cloud.cloud.points.size();
   if (!r.resumed) {
-    if (frames.maskInstances() == 0) spdlog::warn("vote: no detection in any frame: no point can be a defect");
+    // No detection in any frame is a result (a clean structure, or a model that found nothing), not an error.
+    if (frames.maskInstances() == 0)
+      spdlog::warn("{}: no detections at all in any frame: the run will report no defects", in.dataset.file.string());
     r.votes = count(ctx, in, frames, recon, cloud, r.stats);
     BlobWriter w;
     w.put(r.votes);
