@@ -186,6 +186,13 @@ bool place(std::vector<Defect>& group, const Scene::Band& band, const std::vecto
   return false;
 }
 
+// Where q projects onto the segment a-b: its parameter in [0, 1] (0 for a degenerate segment).
+double onSegment(const Vector2d& q, const Vector2d& a, const Vector2d& b) {
+  const Vector2d seg = b - a;
+  const double len2 = seg.squaredNorm();
+  return len2 > 0 ? std::clamp((q - a).dot(seg) / len2, 0.0, 1.0) : 0.0;
+}
+
 }  // namespace
 
 bool Defect::contains(const Vector2d& q) const {
@@ -210,19 +217,15 @@ double Defect::edgeDistance(const Vector2d& q) const {
   const std::size_t n = points.size();
   if (isCrack()) {
     for (std::size_t i = 0; i + 1 < n; ++i) {
-      const Vector2d seg = points[i + 1] - points[i];
-      const double len2 = seg.squaredNorm();
-      const double c = len2 > 0 ? std::clamp((q - points[i]).dot(seg) / len2, 0.0, 1.0) : 0.0;
+      const double c = onSegment(q, points[i], points[i + 1]);
       const double w = widths[i] + c * (widths[i + 1] - widths[i]);
-      best = std::min(best, (q - (points[i] + c * seg)).norm() - 0.5 * w);
+      best = std::min(best, (q - (points[i] + c * (points[i + 1] - points[i]))).norm() - 0.5 * w);
     }
     return best;
   }
   for (std::size_t i = 0, j = n - 1; i < n; j = i++) {
-    const Vector2d seg = points[i] - points[j];
-    const double len2 = seg.squaredNorm();
-    const double c = len2 > 0 ? std::clamp((q - points[j]).dot(seg) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (q - (points[j] + c * seg)).norm());
+    const double c = onSegment(q, points[j], points[i]);
+    best = std::min(best, (q - (points[j] + c * (points[i] - points[j]))).norm());
   }
   return best;
 }
@@ -231,10 +234,8 @@ double Defect::reflectanceAt(const Vector2d& q) const {
   if (reflectance.size() != points.size() || points.empty()) return reflectance.empty() ? 0.3 : reflectance.front();
   double best = 1e18, value = reflectance.front();
   for (std::size_t i = 0; i + 1 < points.size(); ++i) {
-    const Vector2d seg = points[i + 1] - points[i];
-    const double len2 = seg.squaredNorm();
-    const double c = len2 > 0 ? std::clamp((q - points[i]).dot(seg) / len2, 0.0, 1.0) : 0.0;
-    const double d2 = (q - (points[i] + c * seg)).squaredNorm();
+    const double c = onSegment(q, points[i], points[i + 1]);
+    const double d2 = (q - (points[i] + c * (points[i + 1] - points[i]))).squaredNorm();
     if (d2 < best) best = d2, value = reflectance[i] + c * (reflectance[i + 1] - reflectance[i]);
   }
   return value;

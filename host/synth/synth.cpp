@@ -222,6 +222,8 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
   for (std::size_t i = 0; i < poses.size(); ++i)
     exposure.push_back(std::uniform_real_distribution<double>(photometry.exposureMin, photometry.exposureMax)(rng));
   const World world(std::move(scene), std::move(defects), o.seed, photometry);
+  const std::vector<int> rgbParams =
+      photometry.jpegQuality > 0 ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, photometry.jpegQuality} : std::vector<int>{};
   const Sensor sensor = makeSensor(o);
   const RayTable rgbRays = makeRayTable(sensor.rgb, 1);
   const RayTable depthRays = makeRayTable(sensor.depth, 2);
@@ -244,10 +246,7 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
           const cv::Mat depth = renderDepth(world, sensor, depthRays, poses[i], fseed ^ 0xD3D3);
           const auto dets = simulateDetections(world, sensor.rgb, poses[i], f, o.detector, o.seed, i, &logs[i]);
           const std::string name = frameName(i);
-          if (photometry.jpegQuality > 0)
-            writeImage(tmp / "rgb" / rgbName(name, photometry), f.bgr, {cv::IMWRITE_JPEG_QUALITY, photometry.jpegQuality});
-          else
-            writeImage(tmp / "rgb" / rgbName(name, photometry), f.bgr);
+          writeImage(tmp / "rgb" / rgbName(name, photometry), f.bgr, rgbParams);
           writeImage(tmp / "depth" / (name + ".png"), depth);
           writeImage(tmp / "gt_masks" / (name + ".png"), f.instance);
           writeImage(tmp / "masks" / (name + ".png"), toLabelMap(dets, f.bgr.cols, f.bgr.rows));
