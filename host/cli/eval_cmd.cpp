@@ -22,6 +22,150 @@ namespace dm::cli {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+namespace {
+
+json readPrediction(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw io::FormatError(path + ": cannot be opened");
+  json pred;
+  try {
+    pred = json::parse(in);
+  } catch (const json::exception& e) {
+    throw io::FormatError(path + ": not valid JSON (" + e.what() + ")");
+  }
+  if (pred.value("format", "") != "defectmap-defects") throw io::FormatError(path + ": not a defectmap defects.json");
+  return pred;
+}
+
+// The points.ply beside defects.json, refused when it is not the one defects.json was written with: by the hash
+// it records, or (older files) by the point count.
+report::LabelledCloud readRunCloud(const json& pred, const std::string& predPath) {
+  const fs::path plyPath = fs::path(predPath).parent_path() / "points.ply";
+  if (pred.contains("points_file") && run::hashFile(plyPath) != pred["points_file"].value("xxh3_64", ""))
+    throw io::FormatError(plyPath.string() + ": not the points.ply that " + predPath + " was written with (its hash differs)");
+  auto cloud = report::readPly(plyPath);
+  if (pred.contains("points") && cloud.points.size() != pred["points"].get<std::size_t>())
+    throw io::FormatError(plyPath.string() + ": holds " + std::to_string(cloud.points.size()) + " points, " + predPath +
+                          " records " + std::to_string(pred["points"].get<std::size_t>()) + " (from another run?)");
+  return cloud;
+}
+
+// A run on COLMAP poses lives in COLMAP's frame: bring it into the ground truth's by the similarity that maps
+// the run's camera centres (sparse/) onto the true ones (gt_sparse/ beside gt.json). Returns what was done.
+json alignToTruth(const fs::path& runDir, const fs::path& gtSparse, report::LabelledCloud& cloud) {
+  json alignment = {{"applied", false}};
+  if (!fs::exists(runDir / "sparse" / "images.txt") || !fs::exists(gtSparse / "images.txt")) return alignment;
+  const auto run = io::readColmapModel(runDir / "sparse"), truth = io::readColmapModel(gtSparse);
+  std::map<std::string, Eigen::Vector3d> gtCentre;
+  for (const auto& [id, im] : truth.images) gtCentre[im.name] = im.pose.center();
+  std::vector<Eigen::Vector3d> a, b;
+  for (const auto& [id, im] : run.images)
+    if (gtCentre.count(im.name)) a.push_back(im.pose.center()), b.push_back(gtCentre[im.name]);
+  if (a.size() < 3) return alignment;
+  Eigen::Matrix3Xd A(3, a.size()), B(3, b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) A.col(i) = a[i], B.col(i) = b[i];
+  const Eigen::Matrix4d T = Eigen::umeyama(A, B, true);
+  double before = 0, after = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    before += (A.col(i) - B.col(i)).squaredNorm();
+    after += ((T * A.col(i).homogeneous()).head<3>() - B.col(i)).squaredNorm();
+  }
+  before = std::sqrt(before / a.size());
+  after = std::sqrt(after / a.size());
+  if (before <= 1.0) return alignment;  // already the ground truth's frame (known poses)
+  for (auto& p : cloud.points) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
+  return {{"applied", true}, {"cameras", a.size()}, {"scale", std::cbrt(T.topLeftCorner<3, 3>().determinant())}, {"rms_mm", after}};
+}
+
+eval::DetectionScore scoreRun(const json& pred, const report::LabelledCloud& cloud, const eval::GroundTruth& gt, double tol) {
+  std::map<int, std::size_t> indexOfId;
+  std::vector<eval::PredictedInstance> instances;
+  for (const auto& d : pred.at("defects")) {
+    indexOfId[d.at("id").get<int>()] = instances.size();
+    instances.push_back({d.at("class").get<int>(), {}});
+  }
+  for (std::size_t i = 0; i < cloud.points.size(); ++i)
+    if (cloud.instance[i] >= 0 && indexOfId.count(cloud.instance[i]))
+      instances[indexOfId[cloud.instance[i]]].points.push_back(static_cast<std::uint32_t>(i));
+  std::vector<int> gtClass;
+  for (const auto& d : gt.defects) gtClass.push_back(d.cls);
+  return eval::scoreDetections(instances, gtClass, [&](std::uint32_t p) { return gt.near(cloud.points[p].cast<double>(), tol); });
+}
+
+// Measurement errors of the matched defects.
+struct Errors {
+  std::vector<double> width, length;  // mm; relative
+  std::map<int, std::vector<double>> area;  // per class, relative
+  json matches = json::array();
+};
+Errors measurementErrors(const json& pred, const eval::GroundTruth& gt, const eval::DetectionScore& score) {
+  Errors r;
+  std::size_t k = 0;
+  for (const auto& d : pred.at("defects")) {
+    const int g = score.matchOf[k++];
+    if (g < 0) continue;
+    const auto& truth = gt.defects[g];
+    const auto& m = d.at("measurements");
+    json e = {{"id", d.at("id")}, {"gt", g}, {"class", kClassNames[truth.cls]}};
+    if (truth.isCrack()) {
+      if (m.contains("mean_width_mm")) {
+        const double w = m["mean_width_mm"]["value"].get<double>();
+        r.width.push_back(std::abs(w - truth.meanWidth));
+        e["mean_width_mm"] = {w, truth.meanWidth};
+      }
+      if (m.contains("length_mm")) {
+        const double l = m["length_mm"]["value"].get<double>();
+        r.length.push_back((l - truth.length) / truth.length);
+        e["length_mm"] = {l, truth.length};
+      }
+    } else if (m.contains("area_mm2")) {
+      const double a = m["area_mm2"]["value"].get<double>();
+      r.area[truth.cls].push_back((a - truth.area) / truth.area);
+      e["area_mm2"] = {a, truth.area};
+    }
+    r.matches.push_back(e);
+  }
+  return r;
+}
+
+double mean(const std::vector<double>& v, bool absolute) {
+  double s = 0;
+  for (double x : v) s += absolute ? std::abs(x) : x;
+  return v.empty() ? 0.0 : s / v.size();
+}
+
+json figures(const eval::DetectionScore& score, const Errors& err, const json& alignment) {
+  json out = {{"ground_truth", score.groundTruth},
+              {"predicted", score.predicted},
+              {"true_positives", score.truePositives},
+              {"precision", score.precision()},
+              {"recall", score.recall()},
+              {"f1", score.f1()},
+              {"crack_width_mae_mm", mean(err.width, true)},
+              {"crack_length_mean_abs_rel_error", mean(err.length, true)},
+              {"crack_length_mean_rel_error", mean(err.length, false)},
+              {"matched_cracks", err.width.size()},
+              {"alignment", alignment},
+              {"matches", err.matches}};
+  for (const auto& [c, v] : err.area) out["area_mean_abs_rel_error"][std::string(kClassNames[c])] = mean(v, true);
+  return out;
+}
+
+void printFigures(const eval::DetectionScore& score, const Errors& err, const json& alignment) {
+  if (alignment["applied"].get<bool>())
+    std::printf("aligned to the ground truth by %zu camera centres: scale %.5f, %.2f mm RMS\n",
+                alignment["cameras"].get<std::size_t>(), alignment["scale"].get<double>(), alignment["rms_mm"].get<double>());
+  std::printf("detection: %d ground truth, %d predicted, %d matched: precision %.3f recall %.3f F1 %.3f\n",
+              score.groundTruth, score.predicted, score.truePositives, score.precision(), score.recall(), score.f1());
+  std::printf("cracks (%zu matched): mean width MAE %.3f mm, length error %.1f %% (mean |relative|)\n", err.width.size(),
+              mean(err.width, true), 100 * mean(err.length, true));
+  for (const auto& [c, v] : err.area)
+    std::printf("%s (%zu matched): area error %.1f %% (mean |relative|)\n", std::string(kClassNames[c]).c_str(), v.size(),
+                100 * mean(v, true));
+}
+
+}  // namespace
+
 Handler addEval(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "Score defects.json against a synthetic scene's gt.json (precision, recall, F1, measurement errors)");
   auto gtPath = std::make_shared<std::string>(), predPath = std::make_shared<std::string>();
@@ -33,129 +177,13 @@ Handler addEval(CLI::App& app) {
   cmd->add_flag("--json", *asJson, "print the figures as JSON");
   return [=] {
     const auto gt = eval::readGroundTruth(*gtPath);
-    std::ifstream in(*predPath);
-    if (!in) throw io::FormatError(*predPath + ": cannot be opened");
-    json pred;
-    try {
-      pred = json::parse(in);
-    } catch (const json::exception& e) {
-      throw io::FormatError(*predPath + ": not valid JSON (" + e.what() + ")");
-    }
-    if (pred.value("format", "") != "defectmap-defects") throw io::FormatError(*predPath + ": not a defectmap defects.json");
-    const fs::path runDir = fs::path(*predPath).parent_path();
-    const fs::path plyPath = runDir / "points.ply";
-    if (pred.contains("points_file") && run::hashFile(plyPath) != pred["points_file"].value("xxh3_64", ""))
-      throw io::FormatError(plyPath.string() + ": not the points.ply that " + *predPath + " was written with (its hash differs)");
-    auto cloud = report::readPly(plyPath);
-    if (pred.contains("points") && cloud.points.size() != pred["points"].get<std::size_t>())
-      throw io::FormatError(plyPath.string() + ": holds " + std::to_string(cloud.points.size()) + " points, " + *predPath +
-                            " records " + std::to_string(pred["points"].get<std::size_t>()) + " (from another run?)");
-    // A run on COLMAP poses lives in COLMAP's frame: bring it into the ground truth's by the similarity that
-    // maps the run's camera centres (sparse/) onto the true ones (gt_sparse/ beside gt.json).
-    json alignment = {{"applied", false}};
-    const fs::path gtSparse = fs::path(*gtPath).parent_path() / "gt_sparse";
-    if (fs::exists(runDir / "sparse" / "images.txt") && fs::exists(gtSparse / "images.txt")) {
-      const auto run = io::readColmapModel(runDir / "sparse"), truth = io::readColmapModel(gtSparse);
-      std::map<std::string, Eigen::Vector3d> gtCentre;
-      for (const auto& [id, im] : truth.images) gtCentre[im.name] = im.pose.center();
-      std::vector<Eigen::Vector3d> a, b;
-      for (const auto& [id, im] : run.images)
-        if (gtCentre.count(im.name)) a.push_back(im.pose.center()), b.push_back(gtCentre[im.name]);
-      if (a.size() >= 3) {
-        Eigen::Matrix3Xd A(3, a.size()), B(3, b.size());
-        for (std::size_t i = 0; i < a.size(); ++i) A.col(i) = a[i], B.col(i) = b[i];
-        const Eigen::Matrix4d T = Eigen::umeyama(A, B, true);
-        double before = 0, after = 0;
-        for (std::size_t i = 0; i < a.size(); ++i) {
-          before += (A.col(i) - B.col(i)).squaredNorm();
-          after += ((T * A.col(i).homogeneous()).head<3>() - B.col(i)).squaredNorm();
-        }
-        before = std::sqrt(before / a.size());
-        after = std::sqrt(after / a.size());
-        if (before > 1.0) {  // not already the ground truth's frame (known poses)
-          for (auto& p : cloud.points) p = (T * p.cast<double>().homogeneous()).head<3>().cast<float>();
-          alignment = {{"applied", true}, {"cameras", a.size()}, {"scale", std::cbrt(T.topLeftCorner<3, 3>().determinant())},
-                       {"rms_mm", after}};
-        }
-      }
-    }
-    std::map<int, std::size_t> indexOfId;
-    std::vector<eval::PredictedInstance> instances;
-    for (const auto& d : pred.at("defects")) {
-      indexOfId[d.at("id").get<int>()] = instances.size();
-      instances.push_back({d.at("class").get<int>(), {}});
-    }
-    for (std::size_t i = 0; i < cloud.points.size(); ++i)
-      if (cloud.instance[i] >= 0 && indexOfId.count(cloud.instance[i]))
-        instances[indexOfId[cloud.instance[i]]].points.push_back(static_cast<std::uint32_t>(i));
-    std::vector<int> gtClass;
-    for (const auto& d : gt.defects) gtClass.push_back(d.cls);
-    const auto score = eval::scoreDetections(instances, gtClass, [&](std::uint32_t p) {
-      return gt.near(cloud.points[p].cast<double>(), *tol);
-    });
-    // Measurement errors of matched defects.
-    json byClass = json::object();
-    std::vector<double> widthErr, lengthErr;
-    std::map<int, std::vector<double>> areaErr;
-    json matches = json::array();
-    std::size_t k = 0;
-    for (const auto& d : pred.at("defects")) {
-      const int g = score.matchOf[k++];
-      if (g < 0) continue;
-      const auto& truth = gt.defects[g];
-      const auto& m = d.at("measurements");
-      json e = {{"id", d.at("id")}, {"gt", g}, {"class", kClassNames[truth.cls]}};
-      if (truth.isCrack()) {
-        if (m.contains("mean_width_mm")) {
-          const double w = m["mean_width_mm"]["value"].get<double>();
-          widthErr.push_back(std::abs(w - truth.meanWidth));
-          e["mean_width_mm"] = {w, truth.meanWidth};
-        }
-        if (m.contains("length_mm")) {
-          const double l = m["length_mm"]["value"].get<double>();
-          lengthErr.push_back((l - truth.length) / truth.length);
-          e["length_mm"] = {l, truth.length};
-        }
-      } else if (m.contains("area_mm2")) {
-        const double a = m["area_mm2"]["value"].get<double>();
-        areaErr[truth.cls].push_back((a - truth.area) / truth.area);
-        e["area_mm2"] = {a, truth.area};
-      }
-      matches.push_back(e);
-    }
-    auto mean = [](const std::vector<double>& v, bool absolute) {
-      double s = 0;
-      for (double x : v) s += absolute ? std::abs(x) : x;
-      return v.empty() ? 0.0 : s / v.size();
-    };
-    json out = {{"ground_truth", score.groundTruth},
-                {"predicted", score.predicted},
-                {"true_positives", score.truePositives},
-                {"precision", score.precision()},
-                {"recall", score.recall()},
-                {"f1", score.f1()},
-                {"crack_width_mae_mm", mean(widthErr, true)},
-                {"crack_length_mean_abs_rel_error", mean(lengthErr, true)},
-                {"crack_length_mean_rel_error", mean(lengthErr, false)},
-                {"matched_cracks", widthErr.size()},
-                {"alignment", alignment},
-                {"matches", matches}};
-    for (const auto& [c, v] : areaErr)
-      out["area_mean_abs_rel_error"][std::string(kClassNames[c])] = mean(v, true);
-    if (*asJson) {
-      std::printf("%s\n", out.dump(1).c_str());
-      return 0;
-    }
-    if (alignment["applied"].get<bool>())
-      std::printf("aligned to the ground truth by %zu camera centres: scale %.5f, %.2f mm RMS\n",
-                  alignment["cameras"].get<std::size_t>(), alignment["scale"].get<double>(), alignment["rms_mm"].get<double>());
-    std::printf("detection: %d ground truth, %d predicted, %d matched: precision %.3f recall %.3f F1 %.3f\n",
-                score.groundTruth, score.predicted, score.truePositives, score.precision(), score.recall(), score.f1());
-    std::printf("cracks (%zu matched): mean width MAE %.3f mm, length error %.1f %% (mean |relative|)\n", widthErr.size(),
-                mean(widthErr, true), 100 * mean(lengthErr, true));
-    for (const auto& [c, v] : areaErr)
-      std::printf("%s (%zu matched): area error %.1f %% (mean |relative|)\n", std::string(kClassNames[c]).c_str(), v.size(),
-                  100 * mean(v, true));
+    const json pred = readPrediction(*predPath);
+    auto cloud = readRunCloud(pred, *predPath);
+    const json alignment = alignToTruth(fs::path(*predPath).parent_path(), fs::path(*gtPath).parent_path() / "gt_sparse", cloud);
+    const auto score = scoreRun(pred, cloud, gt, *tol);
+    const Errors err = measurementErrors(pred, gt, score);
+    if (*asJson) std::printf("%s\n", figures(score, err, alignment).dump(1).c_str());
+    else printFigures(score, err, alignment);
     return 0;
   };
 }

@@ -39,7 +39,7 @@ std::string mutate(const std::string& good, std::mt19937& rng) {
     case 2: {  // a number replaced by an extreme value
       std::vector<std::size_t> starts;
       for (std::size_t i = 0; i < s.size(); ++i)
-        if (std::isdigit(static_cast<unsigned char>(s[i])) && (i == 0 || !std::isalnum(static_cast<unsigned char>(s[i - 1])) && s[i - 1] != '.'))
+        if (std::isdigit(static_cast<unsigned char>(s[i])) && (i == 0 || (!std::isalnum(static_cast<unsigned char>(s[i - 1])) && s[i - 1] != '.')))
           starts.push_back(i);
       if (starts.empty()) break;
       const std::size_t a = starts[rng() % starts.size()];
