@@ -14,6 +14,7 @@ add_library(defectmap_host STATIC
   cluster/dbscan.cpp
   cluster/instances.cpp
   core/backend.cpp
+  core/version.cpp
   core/transfer.cpp
   scale/align.cpp
   vote/cull.cpp
@@ -82,10 +83,16 @@ add_executable(defectmap
   cli/eval_cmd.cpp
   cli/tiles_cmd.cpp)
 target_link_libraries(defectmap PRIVATE defectmap_host defectmap_engine defectmap_ref CLI11::CLI11 spdlog::spdlog)
-target_compile_definitions(defectmap PRIVATE DEFECTMAP_VERSION="${PROJECT_VERSION}")
-# run.json records the version too (it is written by the library).
-set_source_files_properties(run/run_json.cpp PROPERTIES COMPILE_DEFINITIONS DEFECTMAP_VERSION="${PROJECT_VERSION}")
 set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The version (core/version.cpp): the project's, and `git describe` of the checkout, refreshed at every build.
+set_source_files_properties(core/version.cpp PROPERTIES COMPILE_DEFINITIONS DEFECTMAP_VERSION="${PROJECT_VERSION}")
+add_custom_target(defectmap_git_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_version.h
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_version.h
+  COMMENT "git describe" VERBATIM)
+add_dependencies(defectmap_host defectmap_git_version)
 
 # The built-in grade tables, embedded so the program needs no data files beside it.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/quantify/grades.json DEFECTMAP_GRADES_JSON)

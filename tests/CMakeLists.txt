@@ -44,6 +44,7 @@ add_executable(defectmap_tests
   host/core/transfer_test.cpp
   host/vote/cull_test.cpp
   host/run/cli_errors_test.cpp
+  host/cli/cli_conventions_test.cpp
   host/run/interrupt_test.cpp
   host/sfm/colmap_test.cpp)
 target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})

@@ -168,6 +168,7 @@ void printFigures(const eval::DetectionScore& score, const Errors& err, const js
 
 Handler addEval(CLI::App& app) {
   auto* cmd = app.add_subcommand("eval", "Score defects.json against a synthetic scene's gt.json (precision, recall, F1, measurement errors)");
+  cmd->footer("Example:\n  defectmap eval --gt demo/scene/gt.json --pred demo/run/defects.json --json");
   auto gtPath = std::make_shared<std::string>(), predPath = std::make_shared<std::string>();
   auto asJson = std::make_shared<bool>(false);
   auto tol = std::make_shared<double>(6.0);

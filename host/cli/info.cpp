@@ -1,7 +1,9 @@
 // `defectmap info`: the Vulkan devices, their limits, and which one `auto` (or --device) picks and why.
 #include <cstdio>
+#include <stdexcept>
 
 #include "commands.h"
+#include "core/backend.h"
 #include "engine/context.h"
 #include "engine/device_choice.h"
 #include "engine/error.h"
@@ -41,17 +43,24 @@ void printDevice(const engine::DeviceInfo& d) {
 
 Handler addInfo(CLI::App& app) {
   auto* cmd = app.add_subcommand("info", "List the Vulkan devices with their limits and say which one a run would use");
-  auto device = std::make_shared<std::string>("auto");
-  cmd->add_option("--device", *device,
-                  "device spec: auto, gpu, lavapipe, or an index (default: $DEFECTMAP_DEVICE or auto)");
+  cmd->footer("Example:\n  defectmap info\n  DEFECTMAP_DEVICE=lavapipe defectmap info");
+  auto device = std::make_shared<std::string>();
+  addDeviceOption(cmd, *device);
   return [device] {
+    const std::string spec = Backend::resolveSpec(*device);
+    if (!Backend::validSpec(spec))
+      throw std::invalid_argument("DEFECTMAP_DEVICE '" + spec + "': expected auto, gpu, lavapipe, ref or a device index");
     std::vector<engine::DeviceInfo> devices;
     try {
       devices = engine::Context::enumerate();
     } catch (const engine::EngineError& e) {
       std::printf("Vulkan: not available: %s\n", e.what());
+      if (spec == "ref") {
+        std::printf("choice: reference kernels (no Vulkan), as --device ref asks\n");
+        return 0;
+      }
       std::printf("The reference kernels still run: use --device ref.\n");
-      return 0;
+      return spec == "auto" ? 0 : 1;
     }
     std::printf("Vulkan devices: %zu\n", devices.size());
     std::vector<engine::DeviceCandidate> candidates;
@@ -59,8 +68,10 @@ Handler addInfo(CLI::App& app) {
       printDevice(d);
       candidates.push_back({d.name, d.kind, d.usable, d.unusableReason});
     }
-    const char* env = std::getenv("DEFECTMAP_DEVICE");
-    const std::string spec = (*device == "auto" && env && *env) ? env : *device;
+    if (spec == "ref") {
+      std::printf("choice: reference kernels (no Vulkan), as --device ref asks\n");
+      return 0;
+    }
     try {
       std::printf("choice: %s\n", engine::chooseDevice(candidates, spec).reason.c_str());
     } catch (const engine::EngineError& e) {

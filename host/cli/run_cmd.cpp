@@ -3,12 +3,15 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "run/config.h"
 #include "run/interrupt.h"
 #include "run/pipeline.h"
+#include "run/progress.h"
 #include "synth/synth.h"
 
 namespace dm::cli {
@@ -19,19 +22,47 @@ namespace {
 
 void addRunOptions(CLI::App* cmd, run::RunConfig& c, std::string& config) {
   cmd->add_option("--config", config, "config file (YAML or JSON; every option, see README 'Config')");
-  cmd->add_option("--device", c.device, "auto, gpu, lavapipe, ref (reference kernels, no Vulkan) or a device index")
-      ->capture_default_str();
+  addDeviceOption(cmd, c.device);
   cmd->add_flag("--resume", c.resume, "reuse finished stages from OUT/stages when their inputs and options are unchanged");
   cmd->add_option("--detector", c.detector, "masks (the dataset's mask files) or classical (built-in, no model)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"masks", "classical"}));
 }
 
 int report(const run::RunSummary& s) {
-  std::printf("defectmap: %zu defects from %zu points (%zu defect points), %d frames, on %s\n", s.defects, s.points,
-              s.defectPoints, s.framesUsed, s.device.c_str());
-  for (const auto& st : s.stages) std::printf("  %-12s %8.2f s%s\n", st.name.c_str(), st.seconds, st.resumed ? " (resumed)" : "");
-  std::printf("report: %s\n", (s.out / "report.html").string().c_str());
+  std::FILE* out = humanOut();
+  std::fprintf(out, "defectmap: %zu defects from %zu points (%zu defect points), %d frames, on %s\n", s.defects, s.points,
+               s.defectPoints, s.framesUsed, s.device.c_str());
+  for (const auto& st : s.stages)
+    std::fprintf(out, "  %-12s %8.2f s%s\n", st.name.c_str(), st.seconds, st.resumed ? " (resumed)" : "");
+  std::fprintf(out, "report: %s\n", (s.out / "report.html").string().c_str());
+  run::progressEvent({{"event", "result"},
+                      {"status", "complete"},
+                      {"defects", s.defects},
+                      {"frames_used", s.framesUsed},
+                      {"device", s.device},
+                      {"out", s.out.string()},
+                      {"defects_json", (s.out / "defects.json").string()},
+                      {"report", (s.out / "report.html").string()}});
   return 0;
+}
+
+// How to call this program in a printed next step: "defectmap" when that name on PATH is this program, else
+// its full path (e.g. ./build/defectmap before `cmake --install`).
+std::string selfCommand() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return "defectmap";
+  if (const char* path = std::getenv("PATH")) {
+    std::string dirs = path;
+    for (std::size_t a = 0; a <= dirs.size();) {
+      const std::size_t b = std::min(dirs.find(':', a), dirs.size());
+      const fs::path candidate = fs::path(dirs.substr(a, b - a)) / "defectmap";
+      if (b > a && fs::equivalent(candidate, self, ec)) return "defectmap";
+      a = b + 1;
+    }
+  }
+  return self.string();
 }
 
 void logToFile(const fs::path& out) {
@@ -47,6 +78,8 @@ Handler addRun(CLI::App& app) {
   auto c = std::make_shared<run::RunConfig>();
   auto config = std::make_shared<std::string>();
   auto scene = std::make_shared<std::string>(), out = std::make_shared<std::string>(), sparse = std::make_shared<std::string>();
+  cmd->footer("Example:\n  defectmap run site/dataset.json --out site-run --device auto --progress json\n"
+              "  defectmap run site --out site-run --config inspection.yaml --resume");
   cmd->add_option("SCENE", *scene, "dataset.json, or the folder holding it")->required();
   cmd->add_option("--out", *out, "run folder (created; an earlier run folder is reused)")->required();
   cmd->add_option("--sparse", *sparse, "an existing COLMAP model (text or binary) instead of reconstructing");
@@ -60,8 +93,6 @@ Handler addRun(CLI::App& app) {
       if (cmd->count("--device")) cfg.device = device;
       if (cmd->count("--detector")) cfg.detector = detector;
     }
-    if (cfg.detector != "masks" && cfg.detector != "classical")
-      throw std::invalid_argument("--detector must be masks or classical");
     cfg.scene = *scene;
     cfg.out = *out;
     cfg.sparse = *sparse;
@@ -78,6 +109,7 @@ Handler addDemo(CLI::App& app) {
   auto c = std::make_shared<run::RunConfig>();
   auto config = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>("defectmap-demo");
+  cmd->footer("Example:\n  defectmap demo --out demo --device ref");
   cmd->add_option("--out", *out, "demo folder: scene/ (the generated dataset) and run/ (the results)")->capture_default_str();
   addRunOptions(cmd, *c, *config);
   return [=] {
@@ -89,11 +121,11 @@ Handler addDemo(CLI::App& app) {
       synth::SynthOptions so;
       so.preset = "ci";
       so.force = fs::exists(scene);
-      std::printf("demo: generating the synthetic scene in %s\n", scene.string().c_str());
-      std::fflush(stdout);
+      std::fprintf(humanOut(), "demo: generating the synthetic scene in %s\n", scene.string().c_str());
+      std::fflush(humanOut());
       synth::generateDataset(so, scene, {});
     } else {
-      std::printf("demo: using the scene already in %s\n", scene.string().c_str());
+      std::fprintf(humanOut(), "demo: using the scene already in %s\n", scene.string().c_str());
     }
     cfg.scene = scene / "dataset.json";
     cfg.out = root / "run";
@@ -101,8 +133,8 @@ Handler addDemo(CLI::App& app) {
     logToFile(cfg.out);
     run::installInterruptHandlers();
     const int rc = report(run::runPipeline(cfg));
-    std::printf("evaluate: defectmap eval --gt %s --pred %s\n", (scene / "gt.json").string().c_str(),
-                (cfg.out / "defects.json").string().c_str());
+    std::fprintf(humanOut(), "evaluate: %s eval --gt %s --pred %s\n", selfCommand().c_str(),
+                 (scene / "gt.json").string().c_str(), (cfg.out / "defects.json").string().c_str());
     return rc;
   };
 }

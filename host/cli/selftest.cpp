@@ -24,11 +24,22 @@ namespace dm::cli {
 Handler addSelftest(CLI::App& app) {
   auto* cmd = app.add_subcommand("selftest", "Run every GPU kernel against its CPU reference on generated inputs");
   // (area_integrate, copy, depth_warp + scale_map, project_vote; tolerances as in each kernel's header)
+  cmd->footer("Example:\n  defectmap selftest --device lavapipe");
   auto device = std::make_shared<std::string>();
-  cmd->add_option("--device", *device, "device spec: auto, gpu, lavapipe, or an index");
+  addDeviceOption(cmd, *device);
   return [device] {
+    const std::string spec = Backend::resolveSpec(*device);
+    if (spec == "ref") {
+      // The reference kernels are what the GPU kernels are held to; there is nothing to hold them to here.
+      std::printf("device: reference kernels (no Vulkan)\n");
+      std::printf("selftest: nothing to compare: --device ref runs the reference kernels, the yardstick the GPU "
+                  "kernels are checked against\n");
+      return 0;
+    }
+    if (!Backend::validSpec(spec))
+      throw std::invalid_argument("DEFECTMAP_DEVICE '" + spec + "': expected auto, gpu, lavapipe, ref or a device index");
     engine::ContextOptions opt;
-    opt.device = *device;
+    opt.device = spec;
     engine::Context ctx(opt);
     std::printf("device: %s\n", ctx.choiceReason().c_str());
     const auto gpuBackend = Backend::onDevice(ctx), refBackend = Backend::reference();

@@ -5,6 +5,7 @@
 #include <regex>
 
 #include "commands.h"
+#include "run/progress.h"
 #include "synth/synth.h"
 
 namespace dm::cli {
@@ -14,7 +15,7 @@ namespace {
 void parseSize(const std::string& text, const char* what, int& w, int& h) {
   std::smatch m;
   if (!std::regex_match(text, m, std::regex(R"((\d+)[xX](\d+))")))
-    throw std::invalid_argument(std::string(what) + " '" + text + "': expected WIDTHxHEIGHT, e.g. 1920x1080");
+    throw UsageError(std::string(what) + " '" + text + "': expected WIDTHxHEIGHT, e.g. 1920x1080");
   w = std::stoi(m[1]);
   h = std::stoi(m[2]);
 }
@@ -24,6 +25,7 @@ void parseSize(const std::string& text, const char* what, int& w, int& h) {
 Handler addSynth(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "synth", "Generate a synthetic RGB-D inspection scene with ground truth and simulated detections");
+  cmd->footer("Example:\n  defectmap synth --preset abutment --seed 7 --frames 48 --rgb 1920x1080 --out abutment-7");
   struct Args {
     synth::SynthOptions o;
     std::string out, rgb, depth, standoff;
@@ -74,21 +76,19 @@ Handler addSynth(CLI::App& app) {
     if (!a->standoff.empty()) {
       std::smatch m;
       if (!std::regex_match(a->standoff, m, std::regex(R"((\d+(?:\.\d*)?):(\d+(?:\.\d*)?))")))
-        throw std::invalid_argument("--standoff '" + a->standoff + "': expected MIN:MAX in mm, e.g. 500:700");
+        throw UsageError("--standoff '" + a->standoff + "': expected MIN:MAX in mm, e.g. 500:700");
       o.trajectory.standoffMin = std::stod(m[1]);
       o.trajectory.standoffMax = std::stod(m[2]);
     }
-    const bool tty = isatty(fileno(stderr));
-    const auto s = synth::generateDataset(o, a->out, [tty](int done, int total) {
-      if (tty)
-        std::fprintf(stderr, "\rsynth: %d/%d frames", done, total);
-      else if (done == total || done % 10 == 0)
-        std::fprintf(stderr, "synth: %d/%d frames\n", done, total);
-      if (tty && done == total) std::fprintf(stderr, "\n");
+    run::Progress bar("synth", 0);
+    const auto s = synth::generateDataset(o, a->out, [&bar](int done, int total) {
+      bar.set(static_cast<std::size_t>(done), static_cast<std::size_t>(total));
     });
-    std::printf("synth: %s, %d frames, %d defects, %.1f s (%.2f s per frame)\n", s.out.string().c_str(), s.frames,
-                s.defects, s.seconds, s.seconds / std::max(1, s.frames));
-    std::printf(
+    bar.done();
+    std::FILE* out = humanOut();
+    std::fprintf(out, "synth: %s, %d frames, %d defects, %.1f s (%.2f s per frame)\n", s.out.string().c_str(), s.frames,
+                 s.defects, s.seconds, s.seconds / std::max(1, s.frames));
+    std::fprintf(out,
         "simulated detector (defect-level proxy): without voting precision %.2f recall %.2f; "
         "with voting precision %.2f recall %.2f\n",
         s.stats.precisionNoVote, s.stats.recallNoVote, s.stats.precisionVote, s.stats.recallVote);

@@ -27,6 +27,10 @@ Handler addTiles(CLI::App& app) {
   cmd->require_subcommand(1);
   auto* split = cmd->add_subcommand("split", "Write each frame's tiles and tiles.json");
   auto* merge = cmd->add_subcommand("merge", "Merge per-tile predictions into full-image masks (union) and a dataset.json using them");
+  cmd->footer("Example:\n  defectmap tiles split site --grid 2x3 --overlap 64 --out site-tiles\n"
+              "  defectmap tiles merge site --tiles site-tiles --pred yolo-out --out site-merged");
+  split->footer("Example:\n  defectmap tiles split site --grid 2x3 --overlap 64 --out site-tiles");
+  merge->footer("Example:\n  defectmap tiles merge site --tiles site-tiles --pred yolo-out --out site-merged --min-confidence 0.25");
   struct Args {
     std::string scene, out, grid = "2x2", tiles, pred;
     int overlap = 64;
@@ -34,7 +38,12 @@ Handler addTiles(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   for (auto* c : {split, merge}) c->add_option("SCENE", a->scene, "dataset.json, or the folder holding it")->required();
-  split->add_option("--grid", a->grid, "rows x columns, e.g. 2x3")->capture_default_str();
+  split->add_option("--grid", a->grid, "rows x columns, e.g. 2x3")->capture_default_str()
+      ->check(CLI::Validator(
+          [](std::string& g) {
+            return std::regex_match(g, std::regex(R"((\d+)[xX](\d+))")) ? std::string() : "expected ROWSxCOLS, e.g. 2x3";
+          },
+          "RxC"));
   split->add_option("--overlap", a->overlap, "pixels each tile reaches into its neighbours")->capture_default_str();
   split->add_option("--out", a->out, "folder for the tiles and tiles.json (must not exist)")->required();
   merge->add_option("--tiles", a->tiles, "the folder tiles split wrote (tiles.json)")->required();
@@ -47,7 +56,7 @@ Handler addTiles(CLI::App& app) {
     if (split->parsed()) {
       std::smatch m;
       if (!std::regex_match(a->grid, m, std::regex(R"((\d+)[xX](\d+))")))
-        throw std::invalid_argument("--grid '" + a->grid + "': expected ROWSxCOLS, e.g. 2x3");
+        throw UsageError("--grid '" + a->grid + "': expected ROWSxCOLS, e.g. 2x3");
       const int rows = std::stoi(m[1]), cols = std::stoi(m[2]);
       const auto grid = detect::tileGrid(ds.rgb.width, ds.rgb.height, rows, cols, a->overlap);
       const fs::path tmp = fs::path(a->out).string() + ".partial";

@@ -1,5 +1,6 @@
 #include "backend.h"
 
+#include <cstdlib>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -210,11 +211,23 @@ std::vector<std::uint32_t> DeviceVote::counts() {
 
 }  // namespace
 
-std::unique_ptr<Backend> Backend::open(const std::string& spec) {
+bool Backend::validSpec(const std::string& spec) {
+  return spec == "auto" || spec == "gpu" || spec == "lavapipe" || spec == "cpu" || spec == "ref" ||
+         (!spec.empty() && spec.size() < 4 && spec.find_first_not_of("0123456789") == std::string::npos);
+}
+
+std::string Backend::resolveSpec(const std::string& given) {
+  if (!given.empty()) return given;
+  const char* env = std::getenv("DEFECTMAP_DEVICE");
+  return env && *env ? std::string(env) : std::string("auto");
+}
+
+std::unique_ptr<Backend> Backend::open(const std::string& given) {
+  const std::string spec = resolveSpec(given);
+  if (!validSpec(spec))
+    throw std::invalid_argument("device '" + spec + "'" + (given.empty() ? " (from DEFECTMAP_DEVICE)" : "") +
+                                ": expected auto, gpu, lavapipe, ref or a device index");
   if (spec == "ref") return reference();
-  if (spec.empty() || (spec != "auto" && spec != "gpu" && spec != "lavapipe" && spec != "cpu" &&
-                       spec.find_first_not_of("0123456789") != std::string::npos))
-    throw std::invalid_argument("device '" + spec + "': expected auto, gpu, lavapipe, ref or a device index");
   engine::ContextOptions o;
   o.device = spec;
   return std::make_unique<DeviceBackend>(std::make_unique<engine::Context>(o));

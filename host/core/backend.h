@@ -56,9 +56,14 @@ class VoteKernel {
 
 class Backend {
  public:
-  // `spec`: auto | gpu | lavapipe | ref | a device index (device_choice.h); "ref" opens no Vulkan at all.
-  // The device backend owns its Context (validation from DEFECTMAP_VALIDATION, as ContextOptions says).
+  // `spec`: auto | gpu | lavapipe | ref | a device index (device_choice.h); "ref" opens no Vulkan at all;
+  // empty: $DEFECTMAP_DEVICE, else auto. The device backend owns its Context (validation from
+  // DEFECTMAP_VALIDATION, as ContextOptions says). Throws std::invalid_argument for a spec of no such form.
   static std::unique_ptr<Backend> open(const std::string& spec);
+  // The spec a run uses: `given` (--device or the config), else $DEFECTMAP_DEVICE, else "auto".
+  static std::string resolveSpec(const std::string& given);
+  // Whether `spec` has one of the forms above (not whether such a device exists).
+  static bool validSpec(const std::string& spec);
   // On a context someone else owns (the tests' shared one); the context must outlive the backend.
   static std::unique_ptr<Backend> onDevice(engine::Context& ctx);
   static std::unique_ptr<Backend> reference();

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <variant>
 
+#include "core/backend.h"
 #include "io/format_error.h"
 
 namespace dm::run {
@@ -249,6 +250,8 @@ void RunConfig::check() const {
   const json j = toJson();
   RunConfig scratch;
   for (const auto& o : options()) apply(*o.section ? j[o.section][o.key] : j[o.key], o, "options", scratch);
+  if (!device.empty() && !Backend::validSpec(device))
+    throw std::invalid_argument("device '" + device + "': expected auto, gpu, lavapipe, ref or a device index");
 }
 
 }  // namespace dm::run

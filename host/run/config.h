@@ -18,7 +18,7 @@ namespace dm::run {
 struct RunConfig {
   std::filesystem::path scene;  // dataset.json or its folder
   std::filesystem::path out;
-  std::string device = "auto";  // auto | gpu | lavapipe | ref | a device index
+  std::string device;  // auto | gpu | lavapipe | ref | a device index; empty: $DEFECTMAP_DEVICE, else auto
   std::filesystem::path sparse; // an existing COLMAP model instead of reconstructing
   bool resume = false;
 

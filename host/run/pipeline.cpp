@@ -3,14 +3,18 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "cluster_stage.h"
+#include "core/backend.h"
 #include "dataset_stage.h"
 #include "densify_stage.h"
 #include "frames_stage.h"
 #include "interrupt.h"
 #include "outputs_stage.h"
+#include "progress.h"
 #include "quantify_stage.h"
 #include "reconstruct_stage.h"
 #include "run_json.h"
@@ -42,8 +46,11 @@ class Stages {
   auto run(const char* name, F&& f) {
     throwIfInterrupted();
     const auto t0 = Clock::now();
+    progressEvent({{"event", "stage"}, {"stage", name}, {"status", "start"}, {"elapsed", 0.0}});
     auto result = f();
-    s_.stages.push_back({name, std::chrono::duration<double>(Clock::now() - t0).count(), false});
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    s_.stages.push_back({name, seconds, false});
+    progressEvent({{"event", "stage"}, {"stage", name}, {"status", "done"}, {"elapsed", std::round(seconds * 1000) / 1000}});
     if (backend_) backend_->requireNoValidationErrors("the " + std::string(name) + " stage");
     return result;
   }
@@ -58,7 +65,9 @@ RunSummary runStages(const RunConfig& cfg);
 
 }  // namespace
 
-RunSummary runPipeline(const RunConfig& cfg) {
+RunSummary runPipeline(const RunConfig& given) {
+  RunConfig cfg = given;
+  cfg.device = Backend::resolveSpec(given.device);  // run.json records the spec the run used
   try {
     cfg.check();
     startRun(cfg.out);

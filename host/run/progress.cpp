@@ -4,15 +4,35 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 namespace dm::run {
+
+namespace {
+std::atomic<ProgressMode> gMode{ProgressMode::Terminal};
+std::mutex gStdout;  // JSON lines from several threads never interleave
+}  // namespace
+
+void setProgressMode(ProgressMode mode) { gMode = mode; }
+ProgressMode progressMode() { return gMode; }
+
+void progressEvent(const nlohmann::json& event) {
+  if (gMode != ProgressMode::Json) return;
+  const std::string line = event.dump();
+  std::lock_guard lock(gStdout);
+  std::fprintf(stdout, "%s\n", line.c_str());
+  std::fflush(stdout);
+}
 
 Progress::Progress(std::string stage, std::size_t total, bool quiet)
     : stage_(std::move(stage)),
       total_(total),
       tty_(::isatty(2)),
-      quiet_(quiet || spdlog::get_level() > spdlog::level::info),
+      quiet_(quiet || gMode == ProgressMode::Quiet),
+      json_(gMode == ProgressMode::Json),
       start_(std::chrono::steady_clock::now()) {}
 
 void Progress::tick(std::size_t n) {
@@ -32,7 +52,13 @@ void Progress::draw() {
   if (quiet_ || total_ == 0) return;
   const auto now = std::chrono::steady_clock::now();
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  if (tty_) {
+  if (json_) {
+    // At most 4 lines a second, and always the last one.
+    if (count_ < total_ && now - lastDraw_ < std::chrono::milliseconds(250)) return;
+    lastDraw_ = now;
+    progressEvent({{"event", "progress"}, {"stage", stage_}, {"done", count_}, {"total", total_},
+                   {"elapsed", std::round(elapsed * 1000) / 1000}});
+  } else if (tty_) {
     if (count_ < total_ && now - lastDraw_ < std::chrono::milliseconds(100)) return;
     lastDraw_ = now;
     const int width = 30, filled = static_cast<int>(width * count_ / total_);
@@ -52,7 +78,7 @@ void Progress::draw() {
 void Progress::done() {
   if (finished_) return;
   finished_ = true;
-  if (!quiet_ && tty_ && total_ > 0) std::fprintf(stderr, "\n");
+  if (!quiet_ && !json_ && tty_ && total_ > 0) std::fprintf(stderr, "\n");
 }
 
 Progress::~Progress() { done(); }

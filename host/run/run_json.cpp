@@ -5,14 +5,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/version.hpp>
 
+#include "core/version.h"
 #include "engine/context.h"
 #include "io/atomic_write.h"
 #include "run_status.h"
 #include "sfm/colmap_runner.h"
-
-#ifndef DEFECTMAP_VERSION
-#define DEFECTMAP_VERSION "unknown"
-#endif
 
 namespace dm::run {
 
@@ -32,10 +29,11 @@ void writeRunJson(const RunConfig& cfg, const DatasetInput& in, const Reconstruc
   run["format"] = "defectmap-run";
   run["status"] = "complete";
   run["ended"] = isoNowUtc();
-  run["version"] = DEFECTMAP_VERSION;
+  run["version"] = projectVersion();
+  if (!gitDescribe().empty()) run["git"] = gitDescribe();
   run["options"] = cfg.toJson();
   run["device"] = s.device;
-  run["versions"] = {{"defectmap", DEFECTMAP_VERSION}, {"opencv", CV_VERSION}};
+  run["versions"] = {{"defectmap", fullVersion()}, {"opencv", CV_VERSION}};
   if (const auto* ctx = backend.context()) run["versions"]["vulkan_driver"] = ctx->info().driverName + " " + ctx->info().driverInfo;
   if (recon.source.find("COLMAP") != std::string::npos || fs::exists(cfg.out / "colmap"))
     run["versions"]["colmap"] = sfm::colmapVersion(cfg.colmap);
