@@ -9,6 +9,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code everywhere: the static libraries are linked into the Python module too.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
 # -Wno-missing-field-initializers: Vulkan structs are initialised as {VK_STRUCTURE_TYPE_...}, the rest zero.
 # -Wno-restrict: GCC 12 reports std::string concatenations as overlapping memcpy (its bug 105329).
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wno-restrict)
@@ -53,3 +56,21 @@ endif()
 if(DEFECTMAP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Install: the programs, the libraries with their headers, the SPIR-V, and a CMake package
+# (find_package(defectmap): defectmap::defectmap, defectmap::engine, defectmap::ref).
+include(CMakePackageConfigHelpers)
+install(TARGETS defectmap RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(DEFECTMAP_BUILD_BENCH)
+  install(TARGETS defectmap-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(TARGETS defectmap_host defectmap_engine defectmap_ref defectmap_iface EXPORT defectmapTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/defectmap)
+set(DEFECTMAP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/defectmap)
+install(EXPORT defectmapTargets NAMESPACE defectmap:: DESTINATION ${DEFECTMAP_CMAKE_DIR})
+configure_package_config_file(cmake/defectmapConfig.cmake.in ${CMAKE_BINARY_DIR}/defectmapConfig.cmake
+  INSTALL_DESTINATION ${DEFECTMAP_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/defectmapConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/defectmapConfig.cmake ${CMAKE_BINARY_DIR}/defectmapConfigVersion.cmake
+  DESTINATION ${DEFECTMAP_CMAKE_DIR})

@@ -70,7 +70,11 @@ add_library(defectmap_host STATIC
   run/run_status.cpp
   run/interrupt.cpp
   run/pipeline.cpp)
-target_include_directories(defectmap_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(defectmap_host PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/defectmap>)
+# Installed as defectmap::defectmap: the whole orchestrator (datasets, the pipeline, quantification, reports).
+set_target_properties(defectmap_host PROPERTIES EXPORT_NAME defectmap)
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/defectmap FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE)
 target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json yaml-cpp
   spdlog::spdlog Threads::Threads OpenMP::OpenMP_CXX lz4 xxhash)
 

@@ -8,9 +8,21 @@ set(SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/spirv)
 file(MAKE_DIRECTORY ${SPIRV_DIR})
 
 set(headers "")
+set(binaries "")
 foreach(kernel IN LISTS DEFECTMAP_KERNELS)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${kernel}.comp)
   set(out ${SPIRV_DIR}/${kernel}.spv.h)
+  # The same SPIR-V as a plain .spv file, installed (share/defectmap/spirv) for tools that load it themselves.
+  set(bin ${SPIRV_DIR}/${kernel}.spv)
+  add_custom_command(
+    OUTPUT ${bin}
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -Os -I${CMAKE_CURRENT_SOURCE_DIR}
+            --depfile ${bin}.d -o ${bin} ${src}
+    DEPENDS ${src}
+    DEPFILE ${bin}.d
+    COMMENT "glslang ${kernel}.comp (.spv)"
+    VERBATIM)
+  list(APPEND binaries ${bin})
   add_custom_command(
     OUTPUT ${out}
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --spirv-val -Os
@@ -22,12 +34,18 @@ foreach(kernel IN LISTS DEFECTMAP_KERNELS)
     VERBATIM)
   list(APPEND headers ${out})
 endforeach()
-add_custom_target(defectmap_spirv DEPENDS ${headers})
+add_custom_target(defectmap_spirv DEPENDS ${headers} ${binaries})
+install(FILES ${binaries} DESTINATION ${CMAKE_INSTALL_DATADIR}/defectmap/spirv)
 
 # The interface headers (iface/*.h) are shared by GLSL and C++: this target carries their include path.
 add_library(defectmap_iface INTERFACE)
-target_include_directories(defectmap_iface INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(defectmap_iface INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/defectmap>)
+set_target_properties(defectmap_iface PROPERTIES EXPORT_NAME iface)
+install(DIRECTORY iface DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/defectmap FILES_MATCHING PATTERN "*.h")
 
+# The embedded SPIR-V (engine/pipeline.cpp and the tests include the generated headers); build tree only.
 add_library(defectmap_spirv_headers INTERFACE)
 target_include_directories(defectmap_spirv_headers INTERFACE ${SPIRV_DIR})
 add_dependencies(defectmap_spirv_headers defectmap_spirv)
+set(DEFECTMAP_SPIRV_DIR ${SPIRV_DIR} PARENT_SCOPE)

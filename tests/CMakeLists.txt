@@ -69,7 +69,8 @@ endif()
 # real third-party readers: the JSON Schema (python3-jsonschema) and the IFC (web-ifc under Node), and score
 # it with `defectmap eval`.
 set(DEMO_DIR ${CMAKE_BINARY_DIR}/test-demo)
-add_test(NAME demo_run COMMAND ${CMAKE_COMMAND} -E env DEFECTMAP_VALIDATION=1 $<TARGET_FILE:defectmap> -q demo --out ${DEMO_DIR})
+add_test(NAME demo_run COMMAND sh -c "DEFECTMAP_VALIDATION=1 \"$0\" -q demo --out \"$1\" > \"$1.stdout\""
+  $<TARGET_FILE:defectmap> ${DEMO_DIR})
 set_tests_properties(demo_run PROPERTIES FIXTURES_SETUP demo TIMEOUT 900)
 add_test(NAME demo_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${DEMO_DIR})
 set_tests_properties(demo_clean PROPERTIES FIXTURES_SETUP demo_clean)
@@ -81,6 +82,30 @@ add_test(NAME demo_ifc_parses COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/support/i
 add_test(NAME demo_eval COMMAND $<TARGET_FILE:defectmap> eval --gt ${DEMO_DIR}/scene/gt.json --pred ${DEMO_DIR}/run/defects.json)
 set_tests_properties(demo_defects_schema demo_ifc_parses demo_eval PROPERTIES FIXTURES_REQUIRED demo)
 set_tests_properties(demo_eval PROPERTIES PASS_REGULAR_EXPRESSION "detection: 13 ground truth")
+# The demo's printed next step runs as printed (the program's full path before `cmake --install`, "defectmap"
+# once the installed one is on PATH).
+add_test(NAME demo_next_step COMMAND sh -c "line=$(grep '^evaluate: ' \"$0.stdout\") && eval \"\${line#evaluate: }\""
+  ${DEMO_DIR})
+set_tests_properties(demo_next_step PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "detection: 13 ground truth")
+
+# The installed package: this build installed into a prefix, a downstream CMake project built against it
+# alone (find_package(defectmap): defectmap::defectmap and defectmap::engine) and run, and the installed program.
+set(INSTALL_DIR ${CMAKE_BINARY_DIR}/test-install)
+set(DOWNSTREAM_DIR ${CMAKE_BINARY_DIR}/test-downstream)
+add_test(NAME install_clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${INSTALL_DIR} ${DOWNSTREAM_DIR})
+add_test(NAME install_package COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${INSTALL_DIR})
+add_test(NAME downstream_build COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/install/downstream
+  ${DOWNSTREAM_DIR} --build-generator ${CMAKE_GENERATOR} --build-options -DCMAKE_PREFIX_PATH=${INSTALL_DIR}
+  --test-command kernels_only)
+add_test(NAME downstream_run_pipeline COMMAND ${DOWNSTREAM_DIR}/run_pipeline ${DEMO_DIR}/scene/dataset.json ${DOWNSTREAM_DIR}/run)
+add_test(NAME installed_program COMMAND ${INSTALL_DIR}/bin/defectmap selftest --device ref)
+set_tests_properties(install_clean PROPERTIES FIXTURES_SETUP install_clean)
+set_tests_properties(install_package PROPERTIES FIXTURES_SETUP installed FIXTURES_REQUIRED install_clean)
+set_tests_properties(downstream_build PROPERTIES FIXTURES_SETUP downstream FIXTURES_REQUIRED installed TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "kernels_only: area 8.750 mm2 over 5 px")
+set_tests_properties(downstream_run_pipeline PROPERTIES FIXTURES_REQUIRED "downstream;demo"
+  PASS_REGULAR_EXPRESSION "downstream: [1-9][0-9]* defects")
+set_tests_properties(installed_program PROPERTIES FIXTURES_REQUIRED installed)
 
 # Every real RGB-D sequence in shared/data, run with the classical detector: all measurements finite and
 # physically possible, defects.json valid (skipped where shared/data is missing).

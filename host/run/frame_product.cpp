@@ -160,7 +160,7 @@ std::optional<FrameProduct> readProduct(const fs::path& file, const std::string&
   unsigned found = 0;
   for (const auto& e : entries) {
     if (!(sections & e.id)) continue;
-    if (e.rawBytes != expectedBytes(e.id, h) || e.packedBytes > LZ4_compressBound(static_cast<int>(e.rawBytes)))
+    if (e.rawBytes != expectedBytes(e.id, h) || e.packedBytes > static_cast<std::uint64_t>(LZ4_compressBound(static_cast<int>(e.rawBytes))))
       return std::nullopt;
     std::vector<char> packed(e.packedBytes);
     in.seekg(static_cast<std::streamoff>(e.offset));
