@@ -18,6 +18,7 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wn
 
 option(DEFECTMAP_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(DEFECTMAP_BUILD_BENCH "Build defectmap-bench" ON)
+option(DEFECTMAP_BUILD_PYTHON "Build the Python module (pybind11; Debian pybind11-dev python3-dev)" ON)
 # Sanitizers for the readers and the hostile-input tests: e.g. -DDEFECTMAP_SANITIZE=address,undefined
 # (float-cast-overflow is added: an out-of-range double -> int conversion is then an error, not a wrap).
 set(DEFECTMAP_SANITIZE "" CACHE STRING "sanitizers to build with (-fsanitize=...), e.g. address,undefined; empty: none")
@@ -46,6 +47,9 @@ add_subdirectory(shaders)
 add_subdirectory(kernels-ref)
 add_subdirectory(engine)
 add_subdirectory(host)
+if(DEFECTMAP_BUILD_PYTHON)
+  add_subdirectory(host/python)
+endif()
 if(DEFECTMAP_BUILD_TESTS OR DEFECTMAP_BUILD_BENCH)
   add_subdirectory(tests/support)
 endif()

@@ -17,6 +17,8 @@ BASE=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libyaml-cpp-dev libbenchmark-dev
   libopen3d-dev  # benchmark peer only (DBSCAN); the build works without it
   python3-jsonschema  # the tests validate defects.json against its schema
+  pybind11-dev python3-pybind11 python3-dev python3-numpy  # the Python module (host/python)
+  python3-pytest  # its tests
 )
 # Node runs web-ifc, the IFC parser the tests check defects.ifc with; Debian's unless a node is already there.
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then BASE+=(nodejs npm); fi

@@ -106,6 +106,13 @@ set_tests_properties(downstream_build PROPERTIES FIXTURES_SETUP downstream FIXTU
 set_tests_properties(downstream_run_pipeline PROPERTIES FIXTURES_REQUIRED "downstream;demo"
   PASS_REGULAR_EXPRESSION "downstream: [1-9][0-9]* defects")
 set_tests_properties(installed_program PROPERTIES FIXTURES_REQUIRED installed)
+# The installed Python package, with Debian's pytest (python3-pytest), against the demo's scene.
+if(DEFECTMAP_BUILD_PYTHON)
+  add_test(NAME python_module COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${INSTALL_DIR}/${DEFECTMAP_PYTHON_DIR}
+    DEFECTMAP_TEST_PREFIX=${INSTALL_DIR} DEFECTMAP_DEMO_SCENE=${DEMO_DIR}/scene DEFECTMAP_TEST_WORK=${CMAKE_BINARY_DIR}/test-cache
+    DEFECTMAP_VALIDATION=1 ${DEFECTMAP_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES FIXTURES_REQUIRED "installed;demo" TIMEOUT 600)
+endif()
 
 # Every real RGB-D sequence in shared/data, run with the classical detector: all measurements finite and
 # physically possible, defects.json valid (skipped where shared/data is missing).

@@ -1,5 +1,4 @@
 // `defectmap run` and `defectmap demo`: the pipeline on a dataset, or on the built-in synthetic scene.
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -12,6 +11,7 @@
 #include "run/interrupt.h"
 #include "run/pipeline.h"
 #include "run/progress.h"
+#include "run/run_log.h"
 #include "synth/synth.h"
 
 namespace dm::cli {
@@ -65,12 +65,6 @@ std::string selfCommand() {
   return self.string();
 }
 
-void logToFile(const fs::path& out) {
-  fs::create_directories(out);
-  auto sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((out / "run.log").string(), false);
-  spdlog::default_logger()->sinks().push_back(sink);
-}
-
 }  // namespace
 
 Handler addRun(CLI::App& app) {
@@ -98,7 +92,7 @@ Handler addRun(CLI::App& app) {
     cfg.sparse = *sparse;
     if (!fs::exists(cfg.scene)) throw std::runtime_error(cfg.scene.string() + ": does not exist (expected dataset.json or its folder)");
     run::startRun(cfg.out);  // checks the folder, clears an earlier result, says "running" before the log starts
-    logToFile(cfg.out);
+    const run::RunLog log(cfg.out);
     run::installInterruptHandlers();
     return report(run::runPipeline(cfg));
   };
@@ -130,7 +124,7 @@ Handler addDemo(CLI::App& app) {
     cfg.scene = scene / "dataset.json";
     cfg.out = root / "run";
     run::startRun(cfg.out);
-    logToFile(cfg.out);
+    const run::RunLog log(cfg.out);
     run::installInterruptHandlers();
     const int rc = report(run::runPipeline(cfg));
     std::fprintf(humanOut(), "evaluate: %s eval --gt %s --pred %s\n", selfCommand().c_str(),
