@@ -46,6 +46,7 @@ add_library(defectmap_host STATIC
   sfm/densify.cpp
   sfm/metric_scale.cpp
   sfm/colmap_runner.cpp
+  sfm/colmap_diagnosis.cpp
   detect/frame_masks.cpp
   run/config.cpp
   report/defects_json.cpp

@@ -155,7 +155,7 @@ void loadFrames(const json& j, const Ctx& c, Dataset& d) {
       d.frames.push_back(std::move(f));
     }
   } else if (j.is_object()) {
-    onlyKeys(j, {"rgb", "depth", "masks"}, c, "frames");
+    onlyKeys(j, {"rgb", "depth", "masks", "pose"}, c, "frames");
     if (!j.contains("rgb") || !j.contains("depth")) throw c.error("frames", "patterns need \"rgb\" and \"depth\"");
     const auto rgb = glob(c, j["rgb"].get<std::string>(), "frames.rgb");
     const auto depth = glob(c, j["depth"].get<std::string>(), "frames.depth");
@@ -167,12 +167,24 @@ void loadFrames(const json& j, const Ctx& c, Dataset& d) {
       if (masks.size() != rgb.size())
         throw c.error("frames", std::to_string(rgb.size()) + " RGB files but " + std::to_string(masks.size()) + " mask files");
     }
+    // One pose file per frame (a 4x4 camera-to-world matrix, as 7-Scenes' frame-NNNNNN.pose.txt), in the
+    // same sorted order as the images.
+    std::vector<fs::path> poses;
+    if (j.contains("pose")) {
+      poses = glob(c, j["pose"].get<std::string>(), "frames.pose");
+      if (poses.size() != rgb.size())
+        throw c.error("frames", std::to_string(rgb.size()) + " RGB files but " + std::to_string(poses.size()) + " pose files");
+    }
     for (std::size_t i = 0; i < rgb.size(); ++i) {
       Frame f;
       f.rgb = rgb[i];
       f.depth = depth[i];
       f.name = rgb[i].stem().string();
       if (!masks.empty()) f.masks = masks[i];
+      if (!poses.empty()) {
+        auto in = openFile(poses[i]);
+        f.pose = readMatrix4CamToWorld(in, poses[i].string());
+      }
       d.frames.push_back(std::move(f));
     }
   } else {

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "progress.h"
+#include "sfm/colmap_diagnosis.h"
 #include "sfm/colmap_runner.h"
 #include "sfm/metric_scale.h"
 #include "stage_cache.h"
@@ -232,11 +233,16 @@ Reconstruction reconstruct(const RunContext& ctx, const DatasetInput& in, const 
   const auto used = r.used();
   if (used.empty()) throw std::runtime_error("reconstruct: no frame has a pose");
   if (used.size() < in.dataset.frames.size()) {
-    std::string first;
-    for (std::size_t i = 0; i < r.poses.size() && first.empty(); ++i)
-      if (!r.poses[i]) first = in.dataset.frames[i].name;
-    spdlog::warn("reconstruct: {} of {} frames have no pose and are left out (first: {})",
-                 in.dataset.frames.size() - used.size(), in.dataset.frames.size(), first);
+    std::vector<std::string> missing;
+    for (std::size_t i = 0; i < r.poses.size(); ++i)
+      if (!r.poses[i]) missing.push_back(in.dataset.frames[i].name);
+    const bool colmap = r.source.find("COLMAP") != std::string::npos;
+    if (colmap)
+      spdlog::warn("reconstruct: COLMAP registered {} of {} images; left out: {}; to register them, {}", used.size(),
+                   in.dataset.frames.size(), sfm::nameList(missing), sfm::colmapAdvice("mapper"));
+    else
+      spdlog::warn("reconstruct: {} of {} frames have no pose and are left out: {}", missing.size(),
+                   in.dataset.frames.size(), sfm::nameList(missing));
   }
   return r;
 }

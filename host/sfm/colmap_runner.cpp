@@ -13,6 +13,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "colmap_diagnosis.h"
+
 extern char** environ;
 
 namespace dm::sfm {
@@ -104,7 +106,9 @@ struct Session {
     static const std::regex registering(R"(Registering image #\d+ \((\d+)\))");
     static const std::regex matching(R"(Matching (?:block|image) \[(\d+)/(\d+)\])");
     if (progress) progress(name, 0, total);
+    StepDiagnosis why;
     const Result r = run(args, log, [&](const std::string& line) {
+      why.line(line);
       std::smatch m;
       if (std::regex_search(line, m, processed) || std::regex_search(line, m, matching)) {
         done = std::stoi(m[1]);
@@ -117,9 +121,12 @@ struct Session {
     if (!r.started)
       throw std::runtime_error("COLMAP could not be started ('" + o.executable + "': " + r.error +
                                "); install the colmap package or set reconstruct.colmap");
-    if (r.exitCode != 0)
-      throw std::runtime_error("COLMAP " + name + " failed (exit " + std::to_string(r.exitCode) + "); see " +
+    if (r.exitCode != 0) {
+      const std::string reason = why.reason();
+      throw std::runtime_error("COLMAP " + name + " failed (exit " + std::to_string(r.exitCode) + ")" +
+                               (reason.empty() ? "" : ": " + reason) + "; " + colmapAdvice(name) + "; the whole output is in " +
                                (work / "colmap.log").string());
+    }
   }
 };
 
@@ -179,7 +186,9 @@ io::ColmapModel runColmapMapper(const ColmapOptions& o, const fs::path& work, co
     if (!any || m.images.size() > best.images.size()) best = std::move(m), any = true;
   }
   if (!any || best.images.empty())
-    throw std::runtime_error("COLMAP mapper produced no model (too few matches?); see " + (work / "colmap.log").string());
+    throw std::runtime_error("COLMAP mapper made no model from " + std::to_string(images.size()) +
+                             " images (no pair with enough matches); " + colmapAdvice("mapper") +
+                             "; the whole output is in " + (work / "colmap.log").string());
   return best;
 }
 

@@ -1,5 +1,6 @@
 #include <catch2/catch_approx.hpp>
 #include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -190,3 +191,37 @@ TEST_CASE("real RGB-D data loads: 7-Scenes kitchen with per-frame camera->world 
   CHECK(io::readDepth(d, d.frames[0]).size() == 640u * 480u);
   fs::remove_all(dir);
 }
+
+TEST_CASE("frame patterns carry per-frame pose files (7-Scenes without listing every frame)", "[io][dataset][real]") {
+  const fs::path data = fs::path(DEFECTMAP_SHARED_DATA) / "rgbd-7scenes-kitchen";
+  if (!fs::exists(data)) SKIP("shared data not found at " << data);
+  const fs::path dir = fs::temp_directory_path() / "dm_dataset_7s_pattern";
+  fs::create_directories(dir);
+  nlohmann::json j;
+  j["rgb_camera"] = {{"k_file", (data / "camera-intrinsics.txt").string()}, {"width", 640}, {"height", 480}};
+  j["depth_camera"] = "registered";
+  j["frames"] = {{"rgb", (data / "frame-*.color.jpg").string()},
+                 {"depth", (data / "frame-*.depth.png").string()},
+                 {"pose", (data / "frame-*.pose.txt").string()}};
+  write(dir / "dataset.json", j.dump());
+  const auto d = io::loadDataset(dir / "dataset.json");
+  REQUIRE(d.frames.size() >= 3);
+  CHECK(d.hasPoses());
+  // Each frame got its own file's pose: the same as reading that file directly.
+  for (std::size_t i : {std::size_t{0}, d.frames.size() / 2, d.frames.size() - 1}) {
+    const std::string stem = d.frames[i].rgb.filename().string().substr(0, 12);  // frame-NNNNNN
+    std::ifstream in(data / (stem + ".pose.txt"));
+    const geom::Pose p = io::readMatrix4CamToWorld(in, stem);
+    INFO(stem);
+    CHECK((d.frames[i].pose->center() - p.center()).norm() < 1e-9);
+  }
+  // A pose file short: named.
+  const fs::path few = dir / "poses";
+  fs::create_directories(few);
+  fs::copy_file(data / "frame-000000.pose.txt", few / "frame-000000.pose.txt", fs::copy_options::overwrite_existing);
+  j["frames"]["pose"] = (few / "frame-*.pose.txt").string();
+  write(dir / "dataset.json", j.dump());
+  CHECK_THROWS_WITH(io::loadDataset(dir / "dataset.json"), Catch::Matchers::ContainsSubstring("pose files"));
+  fs::remove_all(dir);
+}
+

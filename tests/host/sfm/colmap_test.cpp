@@ -1,12 +1,15 @@
 // COLMAP (Debian's 3.8, CPU) through the runner, and densification from depth, on synthetic and real data.
+#include <catch2/catch_approx.hpp>
 #include <catch2/catch_test_macros.hpp>
 #include <Eigen/Geometry>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "io/calibration.h"
+#include "io/colmap_model.h"
 #include "io/dataset.h"
 #include "io/poses.h"
 #include "run/frames_stage.h"
@@ -146,3 +149,55 @@ TEST_CASE("7-Scenes kitchen, known poses, densified: the cloud agrees with other
   const double share = double(agree) / overlap;
   CHECK(share >= 0.78);
 }
+
+TEST_CASE("7-Scenes kitchen frames with names through COLMAP: registered, scaled to mm by depth", "[colmap][real][cli]") {
+  const fs::path data = fs::path(DEFECTMAP_SHARED_DATA) / "rgbd-7scenes-kitchen";
+  if (!fs::exists(data)) SKIP("shared data not found at " << data);
+  const fs::path dir = fs::path(DEFECTMAP_TEST_CACHE_DIR) / "colmap-7scenes-named";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // Named frames (not the files' stems), no poses: the COLMAP route, whose image names must find their frames.
+  nlohmann::json j;
+  j["rgb_camera"] = {{"k_file", (data / "camera-intrinsics.txt").string()}, {"width", 640}, {"height", 480}};
+  j["depth_camera"] = "registered";
+  std::vector<geom::Pose> truth;
+  for (int k = 0; k < 12; ++k) {
+    char n[32];
+    std::snprintf(n, sizeof n, "frame-%06d", k * 10);
+    j["frames"].push_back({{"name", "kitchen_" + std::to_string(k)},
+                           {"rgb", (data / (std::string(n) + ".color.jpg")).string()},
+                           {"depth", (data / (std::string(n) + ".depth.png")).string()}});
+    std::ifstream p(data / (std::string(n) + ".pose.txt"));
+    truth.push_back(io::readMatrix4CamToWorld(p, n));
+  }
+  std::ofstream(dir / "dataset.json") << j.dump(1);
+  std::string err;
+  const int rc = test::runDefectmap("-q run " + (dir / "dataset.json").string() + " --out " + (dir / "out").string() +
+                                        " --device ref --detector classical", err);
+  INFO("stderr: " << err);
+  REQUIRE(rc == 0);
+  const auto run = nlohmann::json::parse(std::ifstream(dir / "out" / "run.json"));
+  const auto& rec = run["reconstruction"];
+  CHECK(rec["registered_images"].get<int>() >= 10);
+  CHECK(rec["metric_scale"]["observations"].get<int>() >= 1000);
+  // The metric model against KinectFusion's poses: the spread of camera centres agrees (scale within 10 %).
+  const io::ColmapModel m = io::readColmapModel(dir / "out" / "sparse");
+  std::vector<double> model, known;
+  for (const auto& [id, im] : m.images) {
+    const int k = std::stoi(im.name.substr(6, 6)) / 10;  // frame-NNNNNN.color.jpg
+    for (const auto& [id2, im2] : m.images) {
+      const int k2 = std::stoi(im2.name.substr(6, 6)) / 10;
+      if (k2 <= k) continue;
+      model.push_back((im.pose.center() - im2.pose.center()).norm());
+      known.push_back((truth[k].center() - truth[k2].center()).norm());
+    }
+  }
+  REQUIRE(model.size() >= 45);
+  double sm = 0, sk = 0;
+  for (std::size_t i = 0; i < model.size(); ++i) sm += model[i], sk += known[i];
+  WARN("7-Scenes named frames via COLMAP: " << rec["registered_images"] << " registered, scale "
+                                            << rec["metric_scale"]["scale_mm_per_unit"] << " mm/unit; camera spread "
+                                            << sm / sk << " of KinectFusion's");
+  CHECK(sm / sk == Catch::Approx(1.0).margin(0.1));
+}
+
