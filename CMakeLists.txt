@@ -73,7 +73,7 @@ install(TARGETS defectmap_host defectmap_engine defectmap_ref defectmap_iface EX
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/defectmap)
 set(DEFECTMAP_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/defectmap)
 install(EXPORT defectmapTargets NAMESPACE defectmap:: DESTINATION ${DEFECTMAP_CMAKE_DIR})
-configure_package_config_file(cmake/defectmapConfig.cmake.in ${CMAKE_BINARY_DIR}/defectmapConfig.cmake
+configure_package_config_file(host/install/defectmapConfig.cmake.in ${CMAKE_BINARY_DIR}/defectmapConfig.cmake
   INSTALL_DESTINATION ${DEFECTMAP_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_DATADIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/defectmapConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/defectmapConfig.cmake ${CMAKE_BINARY_DIR}/defectmapConfigVersion.cmake

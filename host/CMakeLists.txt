@@ -95,7 +95,7 @@ set_target_properties(defectmap PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 set_source_files_properties(core/version.cpp PROPERTIES COMPILE_DEFINITIONS DEFECTMAP_VERSION="${PROJECT_VERSION}")
 add_custom_target(defectmap_git_version
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_version.h
-          -P ${PROJECT_SOURCE_DIR}/cmake/git_version.cmake
+          -P ${PROJECT_SOURCE_DIR}/host/install/git_version.cmake
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_version.h
   COMMENT "git describe" VERBATIM)
 add_dependencies(defectmap_host defectmap_git_version)

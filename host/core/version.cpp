@@ -1,6 +1,6 @@
 #include "version.h"
 
-#include "git_version.h"  // generated at build time (cmake/git_version.cmake)
+#include "git_version.h"  // generated at build time (host/install/git_version.cmake)
 
 #ifndef DEFECTMAP_VERSION
 #error "DEFECTMAP_VERSION is set by host/CMakeLists.txt"

@@ -210,6 +210,8 @@ void applyConfigJson(const json& j, const std::string& source, RunConfig& c) {
   for (const auto& [k, v] : j.items()) {
     if (const Option* o = find("", k)) {
       apply(v, *o, source, c);
+      if (k == "device" && !c.device.empty() && !Backend::validSpec(c.device))
+        throw io::formatError(source, k, "'" + c.device + "': expected auto, gpu, lavapipe, ref or a device index");
       continue;
     }
     if (!isSection(k))

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 #include "support/ci_dataset.h"
 #include "support/gpu.h"
@@ -31,7 +32,8 @@ struct Result {
 };
 
 Result call(const std::string& args) {
-  const fs::path outFile = fs::path(DEFECTMAP_TEST_CACHE_DIR) / "cli-conventions-stdout.txt";
+  // ctest runs each case as its own process, several at once: one stdout file per process.
+  const fs::path outFile = fs::path(DEFECTMAP_TEST_CACHE_DIR) / ("cli-conventions-stdout-" + std::to_string(::getpid()) + ".txt");
   fs::create_directories(outFile.parent_path());
   Result r;
   r.rc = test::runDefectmap(args, r.err, outFile.string());

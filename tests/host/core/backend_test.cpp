@@ -43,8 +43,17 @@ TEST_CASE("backend: area_integrate on the device and on the reference", "[core][
 }
 
 TEST_CASE("backend: an unknown device names every choice, ref included", "[core][backend]") {
-  for (const char* spec : {"banana", "", "1x", "-1"})
+  for (const char* spec : {"banana", "1x", "-1", "1234"})
     CHECK_THROWS_WITH(Backend::open(spec), Catch::Matchers::Equals(std::string("device '") + spec +
                                                                   "': expected auto, gpu, lavapipe, ref or a device index"));
   CHECK(Backend::open("ref")->context() == nullptr);
+  // Empty: DEFECTMAP_DEVICE, else auto; a bad spec from the environment says where it came from.
+  ::setenv("DEFECTMAP_DEVICE", "ref", 1);
+  CHECK(Backend::resolveSpec("") == "ref");
+  CHECK(Backend::open("")->context() == nullptr);
+  ::setenv("DEFECTMAP_DEVICE", "banana", 1);
+  CHECK_THROWS_WITH(Backend::open(""), Catch::Matchers::ContainsSubstring("device 'banana' (from DEFECTMAP_DEVICE)"));
+  ::unsetenv("DEFECTMAP_DEVICE");
+  CHECK(Backend::resolveSpec("") == "auto");
+  CHECK(Backend::resolveSpec("lavapipe") == "lavapipe");
 }
