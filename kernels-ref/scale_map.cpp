@@ -40,6 +40,21 @@ ScaleMaps scaleMap(const iface::ScaleMapParams& p, std::span<const float> depth,
       return false;
     return true;
   };
+  auto hasRay = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && !std::isnan(rays[at(x, y)].x); };
+  auto ray = [&](int x, int y) { return Eigen::Vector2d(rays[at(x, y)].x, rays[at(x, y)].y); };
+  auto rayDerivative = [&](int x, int y, int sx, int sy, Eigen::Vector2d& dr) {
+    const bool fwd = hasRay(x + sx, y + sy), back = hasRay(x - sx, y - sy);
+    const double k = std::max(std::abs(sx), std::abs(sy));
+    if (fwd && back)
+      dr = (ray(x + sx, y + sy) - ray(x - sx, y - sy)) / (2 * k);
+    else if (fwd)
+      dr = (ray(x + sx, y + sy) - ray(x, y)) / k;
+    else if (back)
+      dr = (ray(x, y) - ray(x - sx, y - sy)) / k;
+    else
+      return false;
+    return true;
+  };
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const std::size_t i = at(x, y);
@@ -52,7 +67,16 @@ ScaleMaps scaleMap(const iface::ScaleMapParams& p, std::span<const float> depth,
       if (derivative(x, y, k, 0, d, du) && derivative(x, y, 0, k, d, dv)) {
         const Eigen::Vector3d n = du.cross(dv);
         const double cosr = n.norm() > 0 ? std::abs(n.dot(Eigen::Vector3d(rays[i].x, rays[i].y, 1))) / n.norm() : 0;
-        if (cosr > 0) m.area[i] = static_cast<float>(double(d) * d / (cosr * p.fx * p.fy));
+        if (!(cosr > 0)) continue;
+        if (p.distorted == 0) {
+          m.area[i] = static_cast<float>(double(d) * d / (cosr * p.fx * p.fy));
+        } else {
+          Eigen::Vector2d ru, rv;
+          const double jac = rayDerivative(x, y, k, 0, ru) && rayDerivative(x, y, 0, k, rv)
+                                 ? std::abs(ru.x() * rv.y() - ru.y() * rv.x())
+                                 : 0;
+          if (jac > 0) m.area[i] = static_cast<float>(double(d) * d * jac / cosr);
+        }
       }
     }
   return m;

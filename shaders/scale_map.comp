@@ -36,6 +36,24 @@ bool derivative(ivec2 at, ivec2 step, float d, out vec3 dp) {
   return true;
 }
 
+bool has_ray(ivec2 at) {
+  if (at.x < 0 || at.y < 0 || at.x >= int(p.width) || at.y >= int(p.height)) return false;
+  return !isnan(rays[uint(at.y) * p.width + uint(at.x)].x);
+}
+
+vec2 ray_at(ivec2 at) { return rays[uint(at.y) * p.width + uint(at.x)]; }
+
+// Derivative of the ray map along `step`, central or one-sided; false when neither side has a ray.
+bool ray_derivative(ivec2 at, ivec2 step, out vec2 dr) {
+  const bool fwd = has_ray(at + step), back = has_ray(at - step);
+  const float k = float(max(abs(step.x), abs(step.y)));
+  if (fwd && back) dr = (ray_at(at + step) - ray_at(at - step)) / (2.0 * k);
+  else if (fwd) dr = (ray_at(at + step) - ray_at(at)) / k;
+  else if (back) dr = (ray_at(at) - ray_at(at - step)) / k;
+  else return false;
+  return true;
+}
+
 void main() {
   const uint i = (gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
   if (i >= p.width * p.height) return;
@@ -58,7 +76,16 @@ void main() {
     const vec3 n = cross(du, dv);
     const float len = length(n);
     const float cosr = abs(dot(n, vec3(ray, 1.0))) / len;
-    area[i] = len > 0.0 && cosr > 0.0 ? d * d / (cosr * p.fx * p.fy) : nan_value();
+    if (!(len > 0.0 && cosr > 0.0)) {
+      area[i] = nan_value();
+    } else if (p.distorted == 0u) {
+      area[i] = d * d / (cosr * p.fx * p.fy);
+    } else {
+      vec2 ru, rv;
+      const bool ok = ray_derivative(at, ivec2(k, 0), ru) && ray_derivative(at, ivec2(0, k), rv);
+      const float jac = ok ? abs(ru.x * rv.y - ru.y * rv.x) : 0.0;
+      area[i] = jac > 0.0 ? d * d * jac / cosr : nan_value();
+    }
   } else {
     area[i] = nan_value();
   }

@@ -105,7 +105,8 @@ py::tuple scaleMap(const Array<float>& depth, const geom::Camera& cam, std::uint
   require(step >= 1, "step: must be at least 1");
   const auto rays = scale::rayMap(cam);
   const iface::ScaleMapParams p{static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), static_cast<float>(cam.fx),
-                                static_cast<float>(cam.fy), edgeAbsMm, edgeRel, 0, step};
+                                static_cast<float>(cam.fy), edgeAbsMm, edgeRel, 0, step,
+                                cam.hasDistortion() ? 1u : 0u};
   const std::span<const float> d(depth.data(), static_cast<std::size_t>(depth.size()));
   const std::size_t n = d.size();
   Backend& backend = backendFor(device);

@@ -93,7 +93,8 @@ Aligner::Aligner(Backend& backend, const geom::Camera& depth, const geom::Camera
                    o.edgeAbsMm,
                    scaleEdgeRel,
                    0,
-                   step};
+                   step,
+                   out_.hasDistortion() ? 1u : 0u};
   depthRays_ = rayMap(depth);
   outRays_ = rayMap(out_);
   kernel_ = backend.align(params_, depthRays_, outRays_);

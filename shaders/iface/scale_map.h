@@ -2,9 +2,12 @@
 // 000 §2.3), and the tilt-aware area (mm²) of the pixel's footprint on the surface (paper 001's organized-mesh
 // area): with P = d * (x, y, 1) the back-projected point of the pixel's undistorted ray, the surface normal n
 // from the cross product of chords P(+step) - P(-step) along u and v (one-sided at the image border or where
-// one neighbour is missing), and the footprint on that tangent plane d² / (|n . (x, y, 1)| fx fy). Chords of
-// a plane lie in it, so the normal, and the area, are exact on planes whatever the step. Invalid: NaN
-// (sx, sy where d = 0; the area also where a needed neighbour is missing or lies across a depth edge).
+// one neighbour is missing), and the footprint on that tangent plane d² |J| / |n . (x, y, 1)|, |J| the area
+// of the pixel in normalized coordinates: 1 / (fx fy) for a pinhole, and with lens distortion (`distorted`)
+// the determinant of the ray map's Jacobian d(x, y)/d(u, v), by differences of the rays over +-step (one-sided
+// at the border). Chords of a plane lie in it, so the normal, and the area, are exact on planes whatever the
+// step. Invalid: NaN (sx, sy where d = 0; the area also where a needed neighbour is missing or lies across a
+// depth edge, or no ray neighbour gives the Jacobian).
 #ifndef DEFECTMAP_IFACE_SCALE_MAP_H
 #define DEFECTMAP_IFACE_SCALE_MAP_H
 #include "common.h"
@@ -26,10 +29,11 @@ struct ScaleMapParams {
   uint groups_x;
   uint step;  // differences over +-step pixels (>= 1): a baseline spanning the depth camera's
               // pixel keeps its quantization out of the surface's tilt
+  uint distorted;  // 0: pinhole rays (|J| = 1 / (fx fy) exactly); 1: |J| from the ray map
 };
 DM_IFACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(dm::iface::ScaleMapParams) == 32);
+static_assert(sizeof(dm::iface::ScaleMapParams) == 36);
 #endif
 #endif

@@ -9,6 +9,7 @@
 #include <catch2/catch_test_macros.hpp>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 #include "engine/buffer.h"
 #include "engine/context.h"
@@ -141,9 +142,12 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
   engine::ScaleMap gpu(ctx);
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(0, 1);
-  for (auto [w, h] : {std::pair{1, 1}, std::pair{13, 7}, std::pair{321, 203}}) {
-    const geom::Camera cam = geom::Camera::fromFov(w, h, 70, 50);
-    const auto rays = scale::rayMap(cam);
+  for (auto [w, h, distorted] : {std::tuple{1, 1, 0u}, std::tuple{13, 7, 0u}, std::tuple{321, 203, 0u},
+                                  std::tuple{13, 7, 1u}, std::tuple{321, 203, 1u}}) {
+    geom::Camera cam = geom::Camera::fromFov(w, h, 70, 50);
+    if (distorted) cam.dist = {-0.12, 0.05, 0.001, -0.002, 0, 0, 0, 0};
+    auto rays = scale::rayMap(cam);
+    if (distorted) rays[rays.size() / 3] = {NAN, NAN};  // a pixel without a ray: its neighbours go one-sided
     std::vector<float> depth(static_cast<std::size_t>(w) * h);
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
@@ -159,7 +163,8 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
                                   20,
                                   0.03f,
                                   0,
-                                  static_cast<std::uint32_t>(1 + w % 3)};
+                                  static_cast<std::uint32_t>(1 + w % 3),
+                                  distorted};
     engine::Buffer d = engine::deviceBufferFrom<float>(ctx, depth, "depth");
     engine::Buffer r = engine::deviceBufferFrom<vec2>(ctx, rays, "rays");
     gpu.run(d, r, p);
@@ -169,7 +174,7 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
     engine::download(ctx, gpu.sx(), sx.data(), n * 4);
     engine::download(ctx, gpu.sy(), sy.data(), n * 4);
     engine::download(ctx, gpu.area(), area.data(), n * 4);
-    INFO(w << "x" << h);
+    INFO(w << "x" << h << (distorted ? " distorted" : ""));
     for (std::size_t i = 0; i < n; ++i) {
       CHECK(std::isnan(sx[i]) == std::isnan(ref.sx[i]));
       CHECK(std::isnan(area[i]) == std::isnan(ref.area[i]));

@@ -45,6 +45,43 @@ std::vector<std::uint16_t> planeDepth(const Plane& pl, const geom::Camera& depth
   return img;
 }
 
+// The footprint of pixel (u, v) on the plane, from the camera model itself: z² |J| / |n . (x, y, 1)| with |J| the
+// determinant of d(x, y)/d(u, v) of the undistorted ray, by central differences of 1e-3 px in double (for a
+// pinhole: z² cos(alpha) / (fx fy cos(incidence))).
+double footprint(const geom::Camera& cam, const Plane& pl, int u, int v) {
+  const double h = 1e-3;
+  const auto r = cam.unproject(Vector2d(u, v));
+  const auto ru1 = cam.unproject(Vector2d(u + h, v)), ru0 = cam.unproject(Vector2d(u - h, v));
+  const auto rv1 = cam.unproject(Vector2d(u, v + h)), rv0 = cam.unproject(Vector2d(u, v - h));
+  const Vector3d du = (*ru1 - *ru0) / (2 * h), dv = (*rv1 - *rv0) / (2 * h);
+  const double jac = std::abs(du.x() * dv.y() - du.y() * dv.x());
+  const double z = pl.zAlong(Vector3d::Zero(), *r);
+  return z * z * jac / std::abs(r->dot(pl.n));
+}
+
+// Per-pixel footprint at the image's four corners (24x24-pixel blocks inside a 4-pixel margin, where the
+// lens distortion is strongest): the largest of the corners' median relative errors, and the worst pixel's.
+std::pair<double, double> cornerError(const scale::AlignedFrame& f, const geom::Camera& cam, const Plane& pl) {
+  double worstMedian = 0, worst = 0;
+  for (int cu : {0, 1})
+    for (int cv : {0, 1}) {
+      std::vector<double> err;
+      for (int dv = 0; dv < 24; ++dv)
+        for (int du = 0; du < 24; ++du) {
+          const int u = cu ? cam.width - 5 - du : 4 + du, v = cv ? cam.height - 5 - dv : 4 + dv;
+          const float a = f.area[static_cast<std::size_t>(v) * cam.width + u];
+          if (std::isnan(a)) continue;
+          const double t = footprint(cam, pl, u, v);
+          err.push_back(std::abs(a - t) / t);
+        }
+      if (err.size() < 24 * 24 / 2) return {1.0, 1.0};
+      std::sort(err.begin(), err.end());
+      worstMedian = std::max(worstMedian, err[err.size() / 2]);
+      worst = std::max(worst, err.back());
+    }
+  return {worstMedian, worst};
+}
+
 void planeChecks(Backend& backend, double tilt, bool rgbDistortion, double outScale = 1.0) {
   synth::Sensor s = synth::femtoBoltLike(960, 540, 512, 512);
   if (!rgbDistortion) s.rgb.dist = {};
@@ -76,11 +113,8 @@ void planeChecks(Backend& backend, double tilt, bool rgbDistortion, double outSc
       ++valid;
       worstDepth = std::max(worstDepth, std::abs(f.depth[i] - z));
       worstScale = std::max(worstScale, std::abs(f.sx[i] - f.depth[i] / cam.fx) / (f.depth[i] / cam.fx));
-      if (!rgbDistortion && !std::isnan(f.area[i])) {
-        // Footprint of a pinhole pixel on the plane: z² cos(alpha) / (fx fy cos(incidence)).
-        const Vector3d ray = r->normalized();
-        const double cosAlpha = ray.z(), cosInc = std::abs(ray.dot(pl.n));
-        const double analytic = z * z * cosAlpha / (cam.fx * cam.fy * cosInc);
+      if (!std::isnan(f.area[i])) {
+        const double analytic = footprint(cam, pl, u, v);
         pixelErr.push_back(std::abs(f.area[i] - analytic) / analytic);
         worstPixelArea = std::max(worstPixelArea, pixelErr.back());
         const std::size_t b = static_cast<std::size_t>(v / B) * (cam.width / B + 1) + u / B;
@@ -103,10 +137,15 @@ void planeChecks(Backend& backend, double tilt, bool rgbDistortion, double outSc
   CHECK(valid >= 0.97 * inner);
   CHECK(worstDepth < 0.1);
   CHECK(worstScale < 1e-4);
-  if (!rgbDistortion) {
-    CHECK(areaChecked >= 0.95 * valid);
-    CHECK(worstBlock < 1e-3);
-    CHECK(medianPixel < 1e-3);
+  CHECK(areaChecked >= 0.95 * valid);
+  CHECK(worstBlock < 1e-3);
+  CHECK(medianPixel < 1e-3);
+  // Where the lens distorts most: each pixel's footprint within 0.2 % (a fronto-parallel plane fills the corners).
+  if (tilt == 0.0) {
+    const auto [median, worst] = cornerError(f, cam, pl);
+    INFO("corners: median pixel " << median << " rel (worst corner), worst pixel " << worst);
+    CHECK(median < 2e-3);
+    CHECK(worst < 5e-3);  // one pixel's chords carry the depth's interpolation and quantization
   }
 }
 
