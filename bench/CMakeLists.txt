@@ -1,4 +1,6 @@
 # defectmap-bench: a separate program, never assertions in tests.
+# OpenCV rgbd: cv::rgbd::registerDepth, the peer of depth_warp.
+find_package(OpenCV 4 REQUIRED COMPONENTS rgbd)
 add_executable(defectmap-bench
   main.cpp
   harness.cpp
@@ -10,7 +12,7 @@ add_executable(defectmap-bench
   cases/pipeline_bench.cpp)
 target_include_directories(defectmap-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(defectmap-bench PRIVATE defectmap_host defectmap_engine defectmap_ref defectmap_testdata
-  opencv_core opencv_imgproc CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
+  opencv_core opencv_imgproc opencv_rgbd CLI11::CLI11 nlohmann_json::nlohmann_json spdlog::spdlog)
 set_target_properties(defectmap-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Open3D's DBSCAN as the clustering peer, when installed (setup.sh installs libopen3d-dev).

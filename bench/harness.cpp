@@ -33,6 +33,7 @@ std::vector<Row> runCases(const std::vector<Case>& cases, const Options& options
     r.wallNs = median(wall);
     r.refNs = median(ref);
     r.peerNs = median(peer);
+    if (c.figures) r.figures = c.figures();
     rows.push_back(r);
   }
   return rows;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dm::bench {
@@ -24,11 +25,14 @@ struct Case {
   std::function<double()> reference;  // wall ns
   std::string peerName;               // e.g. "opencv"; empty: no peer
   std::function<double()> peer;       // wall ns
+  // Other figures of the case, measured once after the timing (e.g. the coverage of depth_warp and its peer).
+  std::function<std::vector<std::pair<std::string, double>>()> figures;
 };
 
 struct Row {
   std::string kernel, size, verdict, peerName;
   double bytes = 0, gpuNs = 0, wallNs = 0, refNs = 0, peerNs = 0;
+  std::vector<std::pair<std::string, double>> figures;
   double gbps() const { return gpuNs > 0 ? bytes / gpuNs : 0; }  // bytes per ns = GB/s
 };
 

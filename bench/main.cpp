@@ -50,9 +50,17 @@ int kernelSection(engine::Context& ctx, const bench::Options& opt, nlohmann::jso
     if (!r.peerName.empty()) std::snprintf(peer, sizeof peer, "%.3f", r.peerNs / 1e6);
     char of[16] = "-";
     if (roof > 0) std::snprintf(of, sizeof of, "%.0f%%", 100 * ofCopy);
-    std::printf("%-15s %-18s %10.3f %10.3f %10.3f %8.2f %10s %8.2f %7s %8s  %s\n", r.kernel.c_str(), r.size.c_str(),
+    std::string figures;
+    nlohmann::json fj = nlohmann::json::object();
+    for (const auto& [name, value] : r.figures) {
+      char f[64];
+      std::snprintf(f, sizeof f, "  %s %.4g", name.c_str(), value);
+      figures += f;
+      fj[name] = value;
+    }
+    std::printf("%-15s %-18s %10.3f %10.3f %10.3f %8.2f %10s %8.2f %7s %8s  %s%s\n", r.kernel.c_str(), r.size.c_str(),
                 r.gpuNs / 1e6, r.wallNs / 1e6, r.refNs / 1e6, ratio, peer, r.gbps(), of,
-                r.peerName.empty() ? "" : r.peerName.c_str(), r.verdict.c_str());
+                r.peerName.empty() ? "" : r.peerName.c_str(), r.verdict.c_str(), figures.c_str());
     bad += r.verdict != "ok";
     j["rows"].push_back({{"kernel", r.kernel},
                          {"size", r.size},
@@ -65,6 +73,7 @@ int kernelSection(engine::Context& ctx, const bench::Options& opt, nlohmann::jso
                          {"peer_ns", r.peerNs},
                          {"gbps", r.gbps()},
                          {"fraction_of_copy", ofCopy},
+                         {"figures", fj},
                          {"verify", r.verdict}});
   }
   std::printf(
@@ -114,8 +123,12 @@ int voteSection(engine::Context& ctx, const std::vector<std::size_t>& votePoints
                     {"gpu_ms", r.gpuMs},
                     {"wall_ms", r.wallMs},
                     {"ref_ms", r.refMs},
+                    {"ref_over_gpu", r.refMs > 0 ? r.refMs / r.gpuMs : 0.0},
                     {"verified", r.verified},
-                    {"view_samples_per_s", samples / (r.gpuMs / 1e3)}});
+                    {"view_samples_per_s", samples / (r.gpuMs / 1e3)},
+                    {"bytes", samples * 8},
+                    {"gbps", gbps},
+                    {"fraction_of_copy", roof > 0 ? gbps / roof : 0.0}});
     }
     j["project_vote"] = vj;
   }

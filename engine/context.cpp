@@ -199,14 +199,14 @@ std::string hex(const std::uint8_t* bytes, std::size_t n) {
   return s;
 }
 
+}  // namespace
+
 std::string defaultCacheDir() {
   if (const std::string d = envString("DEFECTMAP_CACHE_DIR"); !d.empty()) return d;
   if (const std::string x = envString("XDG_CACHE_HOME"); !x.empty()) return x + "/defectmap";
   if (const std::string h = envString("HOME"); !h.empty()) return h + "/.cache/defectmap";
   return "";
 }
-
-}  // namespace
 
 std::string versionString(std::uint32_t v) {
   return std::to_string(VK_API_VERSION_MAJOR(v)) + "." + std::to_string(VK_API_VERSION_MINOR(v)) + "." +

@@ -69,6 +69,10 @@ struct ContextOptions {
                                         // as on a discrete GPU without resizable BAR
 };
 
+// The folder for caches (pipelines, the auto device decision): DEFECTMAP_CACHE_DIR, else
+// $XDG_CACHE_HOME/defectmap, else ~/.cache/defectmap; "" when none can be named.
+std::string defaultCacheDir();
+
 class Context {
  public:
   explicit Context(const ContextOptions& options = {});

@@ -70,6 +70,7 @@ add_library(defectmap_host STATIC
   run/run_json.cpp
   run/run_status.cpp
   run/run_log.cpp
+  run/device_probe.cpp
   run/interrupt.cpp
   run/pipeline.cpp)
 target_include_directories(defectmap_host PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/..>

@@ -41,6 +41,7 @@ add_executable(defectmap_tests
   host/run/frame_product_test.cpp
   host/run/config_test.cpp
   host/core/backend_test.cpp
+  host/run/device_probe_test.cpp
   host/core/transfer_test.cpp
   host/vote/cull_test.cpp
   host/run/cli_errors_test.cpp

@@ -3,7 +3,11 @@
 // raster+resolve on the GPU's vertices identical to the reference's, depths within 1e-5.
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/rgbd.hpp>
+#include <tuple>
 
 #include "cases.h"
 #include "engine/buffer.h"
@@ -56,7 +60,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
              10,
              edgeRel,
              0,
-             static_cast<std::uint32_t>(std::round(s->sensor.rgb.fx / s->sensor.depth.fx))};
+             static_cast<std::uint32_t>(std::round(s->sensor.rgb.fx / s->sensor.depth.fx)),
+             s->sensor.rgb.hasDistortion() ? 1u : 0u};
     s->warp = std::make_unique<engine::DepthWarp>(ctx);
     s->map = std::make_unique<engine::ScaleMap>(ctx);
     const std::size_t pixels = static_cast<std::size_t>(w) * h;
@@ -94,6 +99,43 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
         ref::depthRaster({s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0},
                          v);
       });
+    };
+    // The peer: OpenCV's cv::rgbd::registerDepth on the same depth image and rig. It splats each depth pixel
+    // to one RGB pixel (no surface between them) and models no depth-camera distortion (it takes the depth
+    // camera's K alone); 16-bit depth is in mm for it, so the transform's translation is in metres.
+    warp.peerName = "registerDepth";
+    auto cvInputs = std::make_shared<std::tuple<cv::Mat, cv::Mat, cv::Mat, cv::Mat, cv::Mat>>();
+    {
+      auto& [kd, kr, dist, rt, depth] = *cvInputs;
+      const auto& dc = s->sensor.depth;
+      const auto& rc = s->sensor.rgb;
+      kd = (cv::Mat_<double>(3, 3) << dc.fx, 0, dc.cx, 0, dc.fy, dc.cy, 0, 0, 1);
+      kr = (cv::Mat_<double>(3, 3) << rc.fx, 0, rc.cx, 0, rc.fy, rc.cy, 0, 0, 1);
+      dist = cv::Mat(1, 8, CV_64F);
+      for (int i = 0; i < 8; ++i) dist.at<double>(i) = rc.dist[i];
+      rt = cv::Mat::eye(4, 4, CV_64F);
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) rt.at<double>(r, c) = s->sensor.depthToRgb.R(r, c);
+        rt.at<double>(r, 3) = s->sensor.depthToRgb.t(r) / 1000.0;
+      }
+      depth = cv::Mat(512, 512, CV_16U, s->depth.data());
+    }
+    auto registered = std::make_shared<cv::Mat>();
+    warp.peer = [cvInputs, registered, w, h] {
+      const auto& [kd, kr, dist, rt, depth] = *cvInputs;
+      return timeNs([&] { cv::rgbd::registerDepth(kd, kr, dist, rt, depth, cv::Size(w, h), *registered, false); });
+    };
+    // Coverage: the fraction of RGB pixels given a depth, by depth_warp and by registerDepth (with and without
+    // its 2x2 dilation).
+    warp.figures = [s, cvInputs, registered, pixels, w, h] {
+      const double ours = double(std::count_if(s->refDepth.begin(), s->refDepth.end(), [](float d) { return d > 0; })) / pixels;
+      const auto& [kd, kr, dist, rt, depth] = *cvInputs;
+      cv::Mat dilated;
+      cv::rgbd::registerDepth(kd, kr, dist, rt, depth, cv::Size(w, h), dilated, true);
+      return std::vector<std::pair<std::string, double>>{
+          {"coverage", ours},
+          {"registerDepth_coverage", double(cv::countNonZero(*registered)) / pixels},
+          {"registerDepth_dilated_coverage", double(cv::countNonZero(dilated)) / pixels}};
     };
     out.push_back(std::move(warp));
 

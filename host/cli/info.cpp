@@ -7,6 +7,7 @@
 #include "engine/context.h"
 #include "engine/device_choice.h"
 #include "engine/error.h"
+#include "run/device_probe.h"
 
 namespace dm::cli {
 
@@ -55,12 +56,12 @@ Handler addInfo(CLI::App& app) {
       devices = engine::Context::enumerate();
     } catch (const engine::EngineError& e) {
       std::printf("Vulkan: not available: %s\n", e.what());
-      if (spec == "ref") {
-        std::printf("choice: reference kernels (no Vulkan), as --device ref asks\n");
+      if (spec == "ref" || spec == "auto") {
+        std::printf("choice: reference kernels (no Vulkan)%s\n", spec == "ref" ? ", as --device ref asks" : ": auto");
         return 0;
       }
-      std::printf("The reference kernels still run: use --device ref.\n");
-      return spec == "auto" ? 0 : 1;
+      std::printf("The reference kernels still run: use --device ref (auto takes them too).\n");
+      return 1;
     }
     std::printf("Vulkan devices: %zu\n", devices.size());
     std::vector<engine::DeviceCandidate> candidates;
@@ -70,6 +71,11 @@ Handler addInfo(CLI::App& app) {
     }
     if (spec == "ref") {
       std::printf("choice: reference kernels (no Vulkan), as --device ref asks\n");
+      return 0;
+    }
+    if (spec == "auto") {  // a GPU; or, with only CPU implementations, whichever of lavapipe and ref is faster here
+      std::fflush(stdout);
+      std::printf("choice: %s\n", run::decideAuto().reason.c_str());
       return 0;
     }
     try {

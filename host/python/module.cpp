@@ -24,6 +24,7 @@
 #include "kernels-ref/scale_map.h"
 #include "report/ply.h"
 #include "run/config.h"
+#include "run/device_probe.h"
 #include "run/pipeline.h"
 #include "run/run_log.h"
 #include "scale/align.h"
@@ -47,7 +48,7 @@ std::map<std::string, std::unique_ptr<Backend>>& backends() {
 Backend& backendFor(const std::string& device) {
   const std::string spec = Backend::resolveSpec(device);
   auto& slot = backends()[spec];
-  if (!slot) slot = Backend::open(spec);
+  if (!slot) slot = run::openBackend(spec);
   return *slot;
 }
 

@@ -10,6 +10,7 @@
 #include "cluster_stage.h"
 #include "core/backend.h"
 #include "dataset_stage.h"
+#include "device_probe.h"
 #include "densify_stage.h"
 #include "frames_stage.h"
 #include "interrupt.h"
@@ -87,7 +88,7 @@ RunSummary runStages(const RunConfig& cfg) {
   Stages stage(s);
   const DatasetInput input = stage.run("dataset", [&] { return loadInput(cfg); });
   prepareFolder(cfg.out);
-  const auto backend = Backend::open(cfg.device);
+  const auto backend = openBackend(cfg.device);
   stage.use(backend.get());
   s.device = backend->description();
   spdlog::info("device: {}", s.device);

@@ -89,7 +89,8 @@ TEST_CASE("every device spec is accepted by every command and by DEFECTMAP_DEVIC
     const Result env = call("info");
     ::unsetenv("DEFECTMAP_DEVICE");
     CHECK(env.rc == 0);
-    CHECK(env.out.substr(env.out.find("choice: ")) == info.out.substr(info.out.find("choice: ")));
+    // The same device chosen (auto's reason may say "measured now" once and the date after).
+    CHECK(env.out.substr(env.out.rfind("-> ")) == info.out.substr(info.out.rfind("-> ")));
   }
   const Result onLavapipe = call("selftest --device lavapipe");
   CHECK(onLavapipe.rc == 0);
