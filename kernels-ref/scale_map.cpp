@@ -27,33 +27,28 @@ ScaleMaps scaleMap(const iface::ScaleMapParams& p, std::span<const float> depth,
     const std::size_t i = at(x, y);
     return Eigen::Vector3d(depth[i] * double(rays[i].x), depth[i] * double(rays[i].y), depth[i]);
   };
-  auto derivative = [&](int x, int y, int sx, int sy, float d, Eigen::Vector3d& dp) {
-    const bool fwd = usable(x + sx, y + sy, d), back = usable(x - sx, y - sy, d);
+  // Derivative of value() along (sx, sy) at (x, y) by central difference, or one-sided where only one side is
+  // usable(); false when neither is. Used for the surface (back-projected points) and for the ray map.
+  auto difference = [&](auto usableAt, auto value, int x, int y, int sx, int sy, auto& out) {
+    const bool fwd = usableAt(x + sx, y + sy), back = usableAt(x - sx, y - sy);
     const double k = std::max(std::abs(sx), std::abs(sy));
     if (fwd && back)
-      dp = (point(x + sx, y + sy) - point(x - sx, y - sy)) / (2 * k);
+      out = (value(x + sx, y + sy) - value(x - sx, y - sy)) / (2 * k);
     else if (fwd)
-      dp = (point(x + sx, y + sy) - point(x, y)) / k;
+      out = (value(x + sx, y + sy) - value(x, y)) / k;
     else if (back)
-      dp = (point(x, y) - point(x - sx, y - sy)) / k;
+      out = (value(x, y) - value(x - sx, y - sy)) / k;
     else
       return false;
     return true;
   };
   auto hasRay = [&](int x, int y) { return x >= 0 && y >= 0 && x < W && y < H && !std::isnan(rays[at(x, y)].x); };
   auto ray = [&](int x, int y) { return Eigen::Vector2d(rays[at(x, y)].x, rays[at(x, y)].y); };
+  auto derivative = [&](int x, int y, int sx, int sy, float d, Eigen::Vector3d& dp) {
+    return difference([&](int u, int v) { return usable(u, v, d); }, point, x, y, sx, sy, dp);
+  };
   auto rayDerivative = [&](int x, int y, int sx, int sy, Eigen::Vector2d& dr) {
-    const bool fwd = hasRay(x + sx, y + sy), back = hasRay(x - sx, y - sy);
-    const double k = std::max(std::abs(sx), std::abs(sy));
-    if (fwd && back)
-      dr = (ray(x + sx, y + sy) - ray(x - sx, y - sy)) / (2 * k);
-    else if (fwd)
-      dr = (ray(x + sx, y + sy) - ray(x, y)) / k;
-    else if (back)
-      dr = (ray(x, y) - ray(x - sx, y - sy)) / k;
-    else
-      return false;
-    return true;
+    return difference(hasRay, ray, x, y, sx, sy, dr);
   };
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {

@@ -7,32 +7,28 @@ set(DEFECTMAP_KERNELS area_integrate copy depth_warp_project depth_warp_raster d
 set(SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/spirv)
 file(MAKE_DIRECTORY ${SPIRV_DIR})
 
+# One glslang run: `src` to `out`, with `extra` options; its includes tracked by the depfile.
+function(defectmap_glslang src out comment)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -Os -I${CMAKE_CURRENT_SOURCE_DIR} ${ARGN}
+            --depfile ${out}.d -o ${out} ${src}
+    DEPENDS ${src}
+    DEPFILE ${out}.d
+    COMMENT "glslang ${comment}"
+    VERBATIM)
+endfunction()
+
 set(headers "")
 set(binaries "")
 foreach(kernel IN LISTS DEFECTMAP_KERNELS)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${kernel}.comp)
-  set(out ${SPIRV_DIR}/${kernel}.spv.h)
+  # Validated SPIR-V as a C array, embedded in the engine.
+  defectmap_glslang(${src} ${SPIRV_DIR}/${kernel}.spv.h "${kernel}.comp" --spirv-val --vn ${kernel}_spirv)
+  list(APPEND headers ${SPIRV_DIR}/${kernel}.spv.h)
   # The same SPIR-V as a plain .spv file, installed (share/defectmap/spirv) for tools that load it themselves.
-  set(bin ${SPIRV_DIR}/${kernel}.spv)
-  add_custom_command(
-    OUTPUT ${bin}
-    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 -Os -I${CMAKE_CURRENT_SOURCE_DIR}
-            --depfile ${bin}.d -o ${bin} ${src}
-    DEPENDS ${src}
-    DEPFILE ${bin}.d
-    COMMENT "glslang ${kernel}.comp (.spv)"
-    VERBATIM)
-  list(APPEND binaries ${bin})
-  add_custom_command(
-    OUTPUT ${out}
-    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.1 --spirv-val -Os
-            -I${CMAKE_CURRENT_SOURCE_DIR} --vn ${kernel}_spirv
-            --depfile ${out}.d -o ${out} ${src}
-    DEPENDS ${src}
-    DEPFILE ${out}.d
-    COMMENT "glslang ${kernel}.comp"
-    VERBATIM)
-  list(APPEND headers ${out})
+  defectmap_glslang(${src} ${SPIRV_DIR}/${kernel}.spv "${kernel}.comp (.spv)")
+  list(APPEND binaries ${SPIRV_DIR}/${kernel}.spv)
 endforeach()
 add_custom_target(defectmap_spirv DEPENDS ${headers} ${binaries})
 install(FILES ${binaries} DESTINATION ${CMAKE_INSTALL_DATADIR}/defectmap/spirv)

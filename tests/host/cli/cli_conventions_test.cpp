@@ -3,6 +3,7 @@
 // every command and by DEFECTMAP_DEVICE; each subcommand's --help ends with an example; --progress json
 // gives one JSON object per line on stdout; -q quiets the terminal, never run.log; run.json has the version.
 #include <catch2/catch_test_macros.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -90,7 +91,12 @@ TEST_CASE("every device spec is accepted by every command and by DEFECTMAP_DEVIC
     ::unsetenv("DEFECTMAP_DEVICE");
     CHECK(env.rc == 0);
     // The same device chosen (auto's reason may say "measured now" once and the date after).
-    CHECK(env.out.substr(env.out.rfind("-> ")) == info.out.substr(info.out.rfind("-> ")));
+    auto chosen = [](const std::string& out) {
+      const std::string c = out.substr(std::min(out.find("choice: "), out.size()));
+      const auto arrow = c.rfind("-> ");
+      return arrow == std::string::npos ? c : c.substr(arrow);
+    };
+    CHECK(chosen(env.out) == chosen(info.out));
   }
   const Result onLavapipe = call("selftest --device lavapipe");
   CHECK(onLavapipe.rc == 0);
