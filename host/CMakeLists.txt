@@ -53,6 +53,7 @@ add_library(defectmap_host STATIC
   report/ply.cpp
   report/inspection_map.cpp
   report/ifc.cpp
+  report/ifc_geometry.cpp
   report/html_report.cpp
   run/progress.cpp
   run/stage_cache.cpp

@@ -27,7 +27,10 @@ std::string esc(const std::string& s) {
 std::string fmt(double v, int digits) {
   char b[32];
   std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
+  std::string s = b;
+  // A value that rounds to zero is "0", not "-0".
+  if (s[0] == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
 }
 
 std::string measured(const quantify::DefectRecord& d, const std::string& key, int digits) {
@@ -53,7 +56,7 @@ std::string htmlReport(const HtmlInput& in) {
   int counts[kClassCount] = {};
   for (const auto& d : defects) ++counts[d.cls];
   for (int c = 0; c < kClassCount; ++c)
-    if (counts[c]) h << "<tr><td class=l>" << kClassNames[c] << "</td><td>" << counts[c] << "</td></tr>";
+    if (counts[c]) h << "<tr><td class=l>" << kClasses[c].label << "</td><td>" << counts[c] << "</td></tr>";
   h << "<tr><th class=l>all</th><th>" << defects.size() << "</th></tr></table>\n";
   for (const auto& t : in.standards) {
     std::map<std::string, int> byGrade;
@@ -72,7 +75,7 @@ std::string htmlReport(const HtmlInput& in) {
   h << "<h2>Defects</h2>\n<table><tr><th>id</th><th class=l>class</th><th>points</th><th>centroid (mm)</th>"
     << "<th>length (mm)</th><th>mean width (mm)</th><th>max width (mm)</th><th>area (mm&sup2;)</th><th class=l>grades</th><th class=l>image</th></tr>\n";
   for (const auto& d : defects) {
-    h << "<tr><td>" << d.id << "</td><td class=l>" << kClassNames[d.cls] << "</td><td>" << d.points << "</td><td>"
+    h << "<tr><td>" << d.id << "</td><td class=l>" << kClasses[d.cls].label << "</td><td>" << d.points << "</td><td>"
       << fmt(d.centroid.x(), 0) << ", " << fmt(d.centroid.y(), 0) << ", " << fmt(d.centroid.z(), 0) << "</td><td>"
       << measured(d, "length_mm", 1) << "</td><td>" << (d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) : measured(d, "mean_width_mm", 2))
       << "</td><td>" << measured(d, "max_width_mm", 2) << "</td><td>" << measured(d, "area_mm2", 0) << "</td><td class=l>";
@@ -81,7 +84,7 @@ std::string htmlReport(const HtmlInput& in) {
   }
   h << "</table>\n<h2>Representative images</h2>\n";
   for (const auto& d : defects) {
-    h << "<div class=defect><b>#" << d.id << " " << kClassNames[d.cls] << "</b>";
+    h << "<div class=defect><b>#" << d.id << " " << kClasses[d.cls].label << "</b>";
     if (!d.views.empty()) h << " in " << esc(d.views[0].image);
     h << "<br>";
     const auto it = in.crops.find(d.id);

@@ -238,7 +238,7 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
     if (!present[c]) continue;
     const auto col = classColour(c);
     cv::rectangle(img, {lx, ly - 10, 14, 14}, cv::Scalar(col[2], col[1], col[0]), cv::FILLED);
-    const std::string name(kClassNames[c]);
+    const std::string name(kClasses[c].label);  // for people: "rebar exposure"
     cv::putText(img, name, {lx + 20, ly + 2}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
     s << "<rect x=\"" << lx << "\" y=\"" << ly - 10 << "\" width=\"14\" height=\"14\" fill=\"" << hex(col) << "\"/>\n<text x=\""
       << lx + 20 << "\" y=\"" << ly + 2 << "\" font-size=\"13\">" << name << "</text>\n";

@@ -1,7 +1,10 @@
 #include "outputs_stage.h"
 
+#include <algorithm>
 #include <fstream>
+#include <map>
 
+#include "core/classes.h"
 #include "io/atomic_write.h"
 #include "report/defects_json.h"
 #include "report/html_report.h"
@@ -25,14 +28,39 @@ void writeCloud(const fs::path& out, const Cloud& cloud, const VoteResult& votes
   report::writePly(out / "points.ply", lc);
 }
 
-void writeMap(const RunContext& ctx, const Reconstruction& recon, const Cloud& cloud, const cluster::ClusterResult& clusters,
-              const Quantified& q) {
+report::PlaneSegmentation surfaces(const Reconstruction& recon, const Cloud& cloud) {
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
   for (int i : recon.used()) up += -(recon.poses[i]->R.transpose() * Eigen::Vector3d::UnitY());
-  const auto seg = report::segmentPlanes(cloud.cloud.points, up);
+  return report::segmentPlanes(cloud.cloud.points, up);
+}
+
+void writeMap(const RunContext& ctx, const report::PlaneSegmentation& seg, const Cloud& cloud,
+              const cluster::ClusterResult& clusters, const Quantified& q) {
   const report::MapInput mi{&cloud.cloud.points,      &cloud.cloud.rgb, &clusters.instanceOf, &q.records,
                             ctx.config.densifyOptions.voxelMm, ctx.config.mapPixelsPerMetre};
   report::writeInspectionMap(mi, seg, ctx.config.out / "inspection_map.png", ctx.config.out / "inspection_map.svg");
+}
+
+// The IFC bodies: each defect's from its own points (ifc_geometry.h), the host's from the surfaces.
+report::IfcBodies ifcBodies(const Cloud& cloud, const cluster::ClusterResult& clusters, const Quantified& q,
+                            const report::PlaneSegmentation& seg) {
+  std::map<int, std::vector<Eigen::Vector3f>> pointsOf;
+  for (std::size_t i = 0; i < clusters.instanceOf.size(); ++i)
+    if (clusters.instanceOf[i] >= 0) pointsOf[clusters.instanceOf[i]].push_back(cloud.cloud.points[i]);
+  report::IfcBodies b;
+  b.host = report::hostBody(seg);
+  for (const auto& d : q.records) {
+    const auto& pts = pointsOf[d.id];
+    if (isLineClass(d.cls)) {
+      // A crack below the resolution is drawn at its limit: the body shows where it is, not a width it lacks.
+      const auto* w = d.find("mean_width_mm");
+      const double width = d.belowResolution || !w || !(w->value > 0) ? std::max(d.resolutionLimitMm, 0.1) : w->value;
+      b.defects.push_back(report::crackBody(pts, d, width));
+    } else {
+      b.defects.push_back(report::areaBody(pts, d));
+    }
+  }
+  return b;
 }
 
 void writeHtml(const RunContext& ctx, const DatasetInput& in, const Reconstruction& recon, const Cloud& cloud,
@@ -67,10 +95,11 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
                                        hashFile(cfg.out / "points.ply")};
   io::writeAtomic(cfg.out / "defects.json", report::defectsJson(q.records, summary, q.tables).dump(1) + "\n");
   throwIfInterrupted();
-  writeMap(ctx, recon, cloud, clusters, q);
+  const auto seg = surfaces(recon, cloud);
+  writeMap(ctx, seg, cloud, clusters, q);
   throwIfInterrupted();
   const std::string name = ds.root.filename().string().empty() ? "structure" : ds.root.filename().string();
-  if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, name, isoNowUtc());
+  if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, ifcBodies(cloud, clusters, q, seg), name, isoNowUtc());
   throwIfInterrupted();
   writeSparse(cfg.out / "sparse", ds, recon);
   throwIfInterrupted();

@@ -3,6 +3,7 @@
 // the ground truth.
 #include <catch2/catch_test_macros.hpp>
 #include <filesystem>
+#include <regex>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <map>
@@ -14,6 +15,7 @@
 #include "report/ply.h"
 #include "run/pipeline.h"
 #include "run/stage_cache.h"
+#include "core/classes.h"
 #include "support/ci_dataset.h"
 
 using namespace dm;
@@ -47,6 +49,11 @@ TEST_CASE("run: the GPU path and the reference kernels give the same defects; ru
   for (const char* f : {"defects.json", "points.ply", "inspection_map.png", "inspection_map.svg", "report.html", "defects.ifc",
                         "run.json", "sparse/images.txt"})
     CHECK(fs::exists(gpuOut / f));
+  // The report is for people: class labels ("rebar exposure", not "rebar_exposure") and no "-0".
+  const std::string html = test::slurp(gpuOut / "report.html");
+  for (const auto& c : kClasses)
+    if (c.name != c.label) CHECK(html.find(">" + std::string(c.name) + "<") == std::string::npos);
+  CHECK(!std::regex_search(html, std::regex(R"([ >]-0(\.0+)?[,<])")));
   const json a = json::parse(test::slurp(gpuOut / "defects.json")), b = json::parse(test::slurp(refOut / "defects.json"));
   REQUIRE(a["defects"].size() == b["defects"].size());
   REQUIRE(g.defects > 3);
