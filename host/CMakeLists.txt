@@ -52,6 +52,7 @@ add_library(defectmap_host STATIC
   report/defects_json.cpp
   report/ply.cpp
   report/inspection_map.cpp
+  report/surface_names.cpp
   report/ifc.cpp
   report/ifc_geometry.cpp
   report/html_report.cpp

@@ -11,6 +11,7 @@
 
 #include "io/atomic_write.h"
 #include "core/classes.h"
+#include "surface_names.h"
 
 namespace dm::report {
 
@@ -19,8 +20,9 @@ using Eigen::Vector3d;
 PlaneSegmentation segmentPlanes(const std::vector<Eigen::Vector3f>& pts, const Vector3d& upIn, double thr, int maxPlanes) {
   PlaneSegmentation seg;
   seg.planeOf.assign(pts.size(), -1);
-  if (pts.size() < 10) return seg;
   const Vector3d up = upIn.norm() > 0 ? upIn.normalized() : Vector3d(0, -1, 0);
+  seg.up = up;
+  if (pts.size() < 10) return seg;
   std::mt19937_64 rng(12345);
   // Work on a subsample for the hypotheses.
   std::vector<std::uint32_t> remaining(pts.size());
@@ -95,6 +97,14 @@ struct Panel {
   int x = 0, y = 0, w = 0, h = 0;  // pixels on the canvas
 };
 
+// The world axis a panel direction runs along: "+x", "-z"; "up" where it is the world's up.
+std::string worldAxis(const Vector3d& d) {
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (std::abs(d[i]) > std::abs(d[k])) k = i;
+  return std::string(d[k] < 0 ? "-" : "+") + "xyz"[k];
+}
+
 std::string hex(const std::array<std::uint8_t, 3>& c) {
   char b[8];
   std::snprintf(b, sizeof b, "#%02x%02x%02x", c[0], c[1], c[2]);
@@ -125,6 +135,13 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
     }
     planeOfDefect[d.id] = best;
   }
+  // Each panel's title: its number, its name by orientation and position, its size.
+  auto titleOf = [&](int p) {
+    const auto& pl = seg.planes[p];
+    char size[64];
+    std::snprintf(size, sizeof size, "  (%.2f x %.2f m)", (pl.u1 - pl.u0) / 1000, (pl.v1 - pl.v0) / 1000);
+    return std::to_string(p + 1) + ": " + surfaceName(pl, seg.up, in.viewpoint) + size;
+  };
   // Layout: panels left to right, wrapped to rows at most ~8000 px wide.
   double ppm = in.pixelsPerMetre;
   double totalW = 0;
@@ -146,8 +163,7 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
     }
     pn.x = x;
     pn.y = y + titleH;
-    char title[128];
-    std::snprintf(title, sizeof title, "surface %zu  (%.2f x %.2f m)", p + 1, (pl.u1 - pl.u0) / 1000, (pl.v1 - pl.v0) / 1000);
+    const std::string title = titleOf(static_cast<int>(p));
     int base = 0;
     const int titleW = cv::getTextSize(title, cv::FONT_HERSHEY_SIMPLEX, 0.55, 1, &base).width;
     x += std::max(pn.w, titleW) + margin;
@@ -167,15 +183,27 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << canvasW << "\" height=\"" << canvasH
     << "\" viewBox=\"0 0 " << canvasW << ' ' << canvasH << "\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  s << "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"6\" markerHeight=\"6\" "
+       "orient=\"auto\"><path d=\"M0 0 L10 5 L0 10 Z\"/></marker></defs>\n";
   for (const auto& pn : panels) {
     const auto& pl = seg.planes[pn.plane];
     cv::rectangle(img, {pn.x - 1, pn.y - 1, pn.w + 2, pn.h + 2}, cv::Scalar(160, 160, 160), 1);
-    char title[128];
-    std::snprintf(title, sizeof title, "surface %d  (%.2f x %.2f m)", pn.plane + 1, (pl.u1 - pl.u0) / 1000, (pl.v1 - pl.v0) / 1000);
+    const std::string title = titleOf(pn.plane);
     cv::putText(img, title, {pn.x, pn.y - 8}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    s << "<text x=\"" << pn.x << "\" y=\"" << pn.y - 8 << "\" font-size=\"14\">" << title << "</text>\n";
-    s << "<rect x=\"" << pn.x << "\" y=\"" << pn.y << "\" width=\"" << pn.w << "\" height=\"" << pn.h
-      << "\" fill=\"none\" stroke=\"#a0a0a0\"/>\n";
+    s << "<text class=\"surface-title\" x=\"" << pn.x << "\" y=\"" << pn.y - 8 << "\" font-size=\"14\">" << title << "</text>\n";
+    s << "<rect class=\"surface\" data-plane=\"" << pn.plane + 1 << "\" x=\"" << pn.x << "\" y=\"" << pn.y << "\" width=\"" << pn.w
+      << "\" height=\"" << pn.h << "\" fill=\"none\" stroke=\"#a0a0a0\"/>\n";
+    // Axes under the panel: the world directions of its right (u) and up (v) in the drawing.
+    const int ax = pn.x + 4, ay = pn.y + pn.h + 26;
+    const std::string right = worldAxis(pl.u), upward = worldAxis(pl.v);
+    cv::arrowedLine(img, {ax, ay}, {ax + 28, ay}, cv::Scalar(0, 0, 0), 1, cv::LINE_AA, 0, 0.25);
+    cv::arrowedLine(img, {ax, ay}, {ax, ay - 18}, cv::Scalar(0, 0, 0), 1, cv::LINE_AA, 0, 0.3);
+    cv::putText(img, right, {ax + 32, ay + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(img, upward, {ax + 4, ay - 10}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    s << "<g class=\"axes\" stroke=\"black\"><line x1=\"" << ax << "\" y1=\"" << ay << "\" x2=\"" << ax + 28 << "\" y2=\"" << ay
+      << "\" marker-end=\"url(#arrow)\"/><line x1=\"" << ax << "\" y1=\"" << ay << "\" x2=\"" << ax << "\" y2=\"" << ay - 18
+      << "\" marker-end=\"url(#arrow)\"/></g><text x=\"" << ax + 32 << "\" y=\"" << ay + 4 << "\" font-size=\"11\">" << right
+      << "</text><text x=\"" << ax + 4 << "\" y=\"" << ay - 10 << "\" font-size=\"11\">" << upward << "</text>\n";
   }
   // Surface points: light grey shading from their colour; the SVG gets each panel's hull.
   std::vector<std::vector<cv::Point>> hulls(panels.size());
@@ -191,36 +219,108 @@ std::pair<int, int> writeInspectionMap(const MapInput& in, const PlaneSegmentati
   }
   for (std::size_t p = 0; p < panels.size(); ++p) {
     if (hulls[p].size() < 3) continue;
-    std::vector<cv::Point> h;
-    cv::convexHull(hulls[p], h);
+    std::vector<cv::Point2f> h, frame, clipped;
+    std::vector<cv::Point2f> pts2(hulls[p].begin(), hulls[p].end());
+    cv::convexHull(pts2, h);
+    const auto& pn = panels[p];
+    frame = {{float(pn.x), float(pn.y)}, {float(pn.x + pn.w), float(pn.y)}, {float(pn.x + pn.w), float(pn.y + pn.h)},
+             {float(pn.x), float(pn.y + pn.h)}};
+    // The extent is its points' 0.2-99.8 % range: the few beyond it must not spill over the frame and the title.
+    if (cv::intersectConvexConvex(h, frame, clipped) <= 0 || clipped.size() < 3) continue;
     s << "<polygon fill=\"#e6e6e6\" stroke=\"none\" points=\"";
-    for (const auto& q : h) s << q.x << ',' << q.y << ' ';
+    for (const auto& q : clipped) s << std::lround(q.x) << ',' << std::lround(q.y) << ' ';
     s << "\"/>\n";
   }
-  // Defect points in class colours.
+  // Defect points in class colours on the PNG; in the SVG one group per defect: its outline and its label.
   std::map<int, int> clsOf;
   for (const auto& d : defects) clsOf[d.id] = d.cls;
-  std::map<int, int> svgCount;
-  s << "<g stroke=\"none\">\n";
+  std::map<int, std::vector<cv::Point>> drawn;  // per defect: its points on its panel
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const int id = (*in.instanceOf)[i];
     if (id < 0 || !clsOf.count(id)) continue;
     const int p = planeOfDefect[id];
     if (p < 0) continue;
-    const auto q = toPanel(panels[p], pts[i].cast<double>());
+    const auto& pn = panels[p];
+    const auto q = toPanel(pn, pts[i].cast<double>());
+    if (q.x < pn.x || q.y < pn.y || q.x > pn.x + pn.w || q.y > pn.y + pn.h) continue;  // beyond the surface's extent
     const auto c = classColour(clsOf[id]);
     cv::circle(img, cv::Point(int(q.x), int(q.y)), std::max(1, dot), cv::Scalar(c[2], c[1], c[0]), cv::FILLED);
-    if (svgCount[id]++ < 4000)
-      s << "<circle cx=\"" << int(q.x) << "\" cy=\"" << int(q.y) << "\" r=\"" << std::max(1, dot) << "\" fill=\"" << hex(c) << "\"/>\n";
+    drawn[id].emplace_back(int(q.x), int(q.y));
   }
-  s << "</g>\n";
+  // Labels: at the defect's upper right when free, else on rings around it (with a leader line), clear of the
+  // labels placed before and inside the panel; where no place is free, at the upper right.
+  std::vector<cv::Rect> placed;
   for (const auto& d : defects) {
     const int p = planeOfDefect[d.id];
     if (p < 0) continue;
-    const auto q = toPanel(panels[p], d.centroid);
+    const auto& pn = panels[p];
+    const cv::Rect frame(pn.x, pn.y, pn.w, pn.h);
+    cv::Point2d q = toPanel(pn, d.centroid);
+    q.x = std::clamp(q.x, double(pn.x), double(pn.x + pn.w));
+    q.y = std::clamp(q.y, double(pn.y), double(pn.y + pn.h));
     const std::string label = std::to_string(d.id);
-    cv::putText(img, label, {int(q.x) + 6, int(q.y) - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    s << "<text x=\"" << int(q.x) + 6 << "\" y=\"" << int(q.y) - 6 << "\" font-size=\"12\">" << label << "</text>\n";
+    int base = 0;
+    const cv::Size ts = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.5, 1, &base);
+    auto boxAt = [&](cv::Point2d centre) {
+      return cv::Rect(int(std::lround(centre.x - ts.width / 2.0)) - 2, int(std::lround(centre.y - ts.height / 2.0)) - 2,
+                      ts.width + 4, ts.height + 4);
+    };
+    auto free = [&](const cv::Rect& r) {
+      if ((r & frame) != r) return false;
+      for (const auto& o : placed)
+        if ((r & o).area() > 0) return false;
+      return true;
+    };
+    cv::Rect box = boxAt({q.x + 6 + ts.width / 2.0, q.y - 6 - ts.height / 2.0});
+    bool leader = false;
+    if (!free(box)) {
+      bool found = false;
+      for (double r : {16.0, 26.0, 38.0, 54.0, 74.0, 100.0}) {
+        for (int k = 0; k < 16 && !found; ++k) {
+          const double a = -M_PI / 4 + k * M_PI / 8;
+          const cv::Rect c = boxAt({q.x + r * std::cos(a), q.y - r * std::sin(a)});
+          if (free(c)) box = c, found = true;
+        }
+        if (found) break;
+      }
+      leader = found;
+    }
+    placed.push_back(box);
+    const cv::Point text(box.x + 2, box.y + 2 + ts.height);
+    const auto c = classColour(d.cls);
+    const std::string cls(kClasses[d.cls].name);
+    s << "<g class=\"defect\" id=\"defect-" << d.id << "\" data-id=\"" << d.id << "\" data-class=\"" << cls << "\">\n";
+    s << "<title>#" << d.id << " " << kClasses[d.cls].label << "</title>\n";
+    // The outline of its drawn points (each a dot of the voxel's size), as one path with a hole rule.
+    if (const auto it = drawn.find(d.id); it != drawn.end() && !it->second.empty()) {
+      const cv::Rect bb = cv::boundingRect(it->second);
+      const int pad = dot + 2;
+      cv::Mat mask = cv::Mat::zeros(bb.height + 2 * pad, bb.width + 2 * pad, CV_8U);
+      for (const auto& pt : it->second) cv::circle(mask, pt - bb.tl() + cv::Point(pad, pad), std::max(1, dot), 255, cv::FILLED);
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(mask, contours, cv::RETR_LIST, cv::CHAIN_APPROX_SIMPLE);
+      s << "<path fill=\"" << hex(c) << "\" fill-opacity=\"0.8\" fill-rule=\"evenodd\" stroke=\"" << hex(c)
+        << "\" stroke-width=\"0.5\" d=\"";
+      for (auto& contour : contours) {
+        std::vector<cv::Point> simple;
+        cv::approxPolyDP(contour, simple, 0.7, true);
+        for (std::size_t k = 0; k < simple.size(); ++k) {
+          const cv::Point at = simple[k] + bb.tl() - cv::Point(pad, pad);
+          s << (k ? " L" : "M") << at.x << ' ' << at.y;
+        }
+        s << " Z ";
+      }
+      s << "\"/>\n";
+    }
+    if (leader) {
+      const cv::Point end(std::clamp(int(q.x), box.x, box.x + box.width), std::clamp(int(q.y), box.y, box.y + box.height));
+      cv::line(img, cv::Point(int(q.x), int(q.y)), end, cv::Scalar(90, 90, 90), 1, cv::LINE_AA);
+      s << "<line x1=\"" << int(q.x) << "\" y1=\"" << int(q.y) << "\" x2=\"" << end.x << "\" y2=\"" << end.y
+        << "\" stroke=\"#5a5a5a\" stroke-width=\"1\"/>\n";
+    }
+    cv::putText(img, label, text, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    s << "<text class=\"label\" x=\"" << text.x << "\" y=\"" << text.y << "\" font-size=\"12\" data-box=\"" << box.x << ' '
+      << box.y << ' ' << box.width << ' ' << box.height << "\">" << label << "</text>\n</g>\n";
   }
   // Scale bar (0.5 m, or 0.1 m on small maps) and legend.
   const double barMm = canvasW / pxPerMm > 3000 ? 1000 : canvasW / pxPerMm > 800 ? 500 : 100;

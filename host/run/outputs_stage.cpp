@@ -34,10 +34,13 @@ report::PlaneSegmentation surfaces(const Reconstruction& recon, const Cloud& clo
   return report::segmentPlanes(cloud.cloud.points, up);
 }
 
-void writeMap(const RunContext& ctx, const report::PlaneSegmentation& seg, const Cloud& cloud,
+void writeMap(const RunContext& ctx, const Reconstruction& recon, const report::PlaneSegmentation& seg, const Cloud& cloud,
               const cluster::ClusterResult& clusters, const Quantified& q) {
-  const report::MapInput mi{&cloud.cloud.points,      &cloud.cloud.rgb, &clusters.instanceOf, &q.records,
-                            ctx.config.densifyOptions.voxelMm, ctx.config.mapPixelsPerMetre};
+  report::MapInput mi{&cloud.cloud.points,      &cloud.cloud.rgb, &clusters.instanceOf, &q.records,
+                      ctx.config.densifyOptions.voxelMm, ctx.config.mapPixelsPerMetre};
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int i : recon.used()) centre += recon.poses[i]->center();
+  if (!recon.used().empty()) mi.viewpoint = centre / static_cast<double>(recon.used().size());
   report::writeInspectionMap(mi, seg, ctx.config.out / "inspection_map.png", ctx.config.out / "inspection_map.svg");
 }
 
@@ -96,7 +99,7 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
   io::writeAtomic(cfg.out / "defects.json", report::defectsJson(q.records, summary, q.tables).dump(1) + "\n");
   throwIfInterrupted();
   const auto seg = surfaces(recon, cloud);
-  writeMap(ctx, seg, cloud, clusters, q);
+  writeMap(ctx, recon, seg, cloud, clusters, q);
   throwIfInterrupted();
   const std::string name = ds.root.filename().string().empty() ? "structure" : ds.root.filename().string();
   if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, ifcBodies(cloud, clusters, q, seg), name, isoNowUtc());

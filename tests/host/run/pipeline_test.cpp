@@ -54,6 +54,42 @@ TEST_CASE("run: the GPU path and the reference kernels give the same defects; ru
   for (const auto& c : kClasses)
     if (c.name != c.label) CHECK(html.find(">" + std::string(c.name) + "<") == std::string::npos);
   CHECK(!std::regex_search(html, std::regex(R"([ >]-0(\.0+)?[,<])")));
+  // The map's SVG: one group per defect with its id and class, labels clear of one another inside the surfaces,
+  // surfaces named by orientation.
+  {
+    const std::string svg = test::slurp(gpuOut / "inspection_map.svg");
+    const json defs = json::parse(test::slurp(gpuOut / "defects.json"))["defects"];
+    std::map<int, std::string> groups;
+    const std::regex group(R"re(<g class="defect" id="defect-(\d+)" data-id="(\d+)" data-class="([a-z_]+)">)re");
+    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), group); it != std::sregex_iterator(); ++it) {
+      CHECK((*it)[1] == (*it)[2]);
+      CHECK(groups.emplace(std::stoi((*it)[2]), (*it)[3]).second);  // once
+    }
+    CHECK(groups.size() == defs.size());
+    for (const auto& d : defs) CHECK(groups[d["id"].get<int>()] == d["class_name"].get<std::string>());
+    struct Box { int x, y, w, h; };
+    std::vector<Box> labels, surfaces;
+    const std::regex label(R"re(data-box="(-?\d+) (-?\d+) (\d+) (\d+)")re");
+    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), label); it != std::sregex_iterator(); ++it)
+      labels.push_back({std::stoi((*it)[1]), std::stoi((*it)[2]), std::stoi((*it)[3]), std::stoi((*it)[4])});
+    const std::regex surface(R"re(<rect class="surface" data-plane="\d+" x="(\d+)" y="(\d+)" width="(\d+)" height="(\d+)")re");
+    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), surface); it != std::sregex_iterator(); ++it)
+      surfaces.push_back({std::stoi((*it)[1]), std::stoi((*it)[2]), std::stoi((*it)[3]), std::stoi((*it)[4])});
+    CHECK(labels.size() == defs.size());
+    REQUIRE(!surfaces.empty());
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      const Box& a = labels[i];
+      bool inside = false;
+      for (const Box& s : surfaces) inside |= a.x >= s.x && a.y >= s.y && a.x + a.w <= s.x + s.w && a.y + a.h <= s.y + s.h;
+      CHECK(inside);
+      for (std::size_t k = 0; k < i; ++k) {
+        const Box& b = labels[k];
+        CHECK(!(a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h));
+      }
+    }
+    CHECK(std::regex_search(svg, std::regex(R"(class="surface-title"[^>]*>1: (wall, facing [+-][xyz]|floor|ceiling))")));
+    CHECK(svg.find("<circle") == std::string::npos);  // outlines, not thousands of dots
+  }
   const json a = json::parse(test::slurp(gpuOut / "defects.json")), b = json::parse(test::slurp(refOut / "defects.json"));
   REQUIRE(a["defects"].size() == b["defects"].size());
   REQUIRE(g.defects > 3);
