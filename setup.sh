@@ -37,13 +37,18 @@ if installed mesa-vulkan-drivers; then
   if dpkg --compare-versions "$v" lt 24; then missing_bp+=(mesa-vulkan-drivers); fi
 fi
 
-# web-ifc from the npm registry, pinned by tests/support/ifc_check/package-lock.json (into its node_modules/).
+# The tests' independent readers from the npm registry, each pinned by its folder's package-lock.json (into its
+# node_modules/): web-ifc for defects.ifc, loaders.gl's LAS loader for points.las.
 npm_setup() {
-  local dir
-  dir="$(cd "$(dirname "$0")" && pwd)/tests/support/ifc_check"
-  if [ ! -f "$dir/node_modules/web-ifc/package.json" ]; then
+  local root
+  root="$(cd "$(dirname "$0")" && pwd)/tests/support"
+  if [ ! -f "$root/ifc_check/node_modules/web-ifc/package.json" ]; then
     echo "setup: installing web-ifc (npm) for the IFC tests"
-    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+    (cd "$root/ifc_check" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+  if [ ! -f "$root/las_check/node_modules/@loaders.gl/las/package.json" ]; then
+    echo "setup: installing @loaders.gl/las (npm) for the LAS tests"
+    (cd "$root/las_check" && npm ci --no-audit --no-fund --loglevel=error)
   fi
 }
 

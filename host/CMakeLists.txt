@@ -51,6 +51,7 @@ add_library(defectmap_host STATIC
   run/config.cpp
   report/defects_json.cpp
   report/ply.cpp
+  report/las.cpp
   report/inspection_map.cpp
   report/surface_names.cpp
   report/ifc.cpp

@@ -50,7 +50,8 @@ add_executable(defectmap_tests
   host/sfm/colmap_test.cpp
   host/sfm/colmap_diagnosis_test.cpp
   host/report/ifc_geometry_test.cpp
-  host/report/surface_names_test.cpp)
+  host/report/surface_names_test.cpp
+  host/report/las_test.cpp)
 target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(defectmap_tests PRIVATE defectmap_host defectmap_engine defectmap_ref defectmap_spirv_headers defectmap_testdata Catch2::Catch2)
 # Real test data lives beside the repository (../shared/data), never copied into it.
@@ -83,6 +84,9 @@ add_test(NAME demo_defects_schema COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURC
   ${CMAKE_SOURCE_DIR}/host/report/defects.schema.json ${DEMO_DIR}/run/defects.json)
 add_test(NAME demo_ifc_parses COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/support/ifc_check/check.mjs
   ${DEMO_DIR}/run/defects.ifc ${DEMO_DIR}/run/defects.json)
+add_test(NAME demo_las_reads COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/support/las_check/check.mjs
+  ${DEMO_DIR}/run/points.las ${DEMO_DIR}/run/defects.json)
+set_tests_properties(demo_las_reads PROPERTIES FIXTURES_REQUIRED demo)
 add_test(NAME demo_eval COMMAND $<TARGET_FILE:defectmap> eval --gt ${DEMO_DIR}/scene/gt.json --pred ${DEMO_DIR}/run/defects.json)
 set_tests_properties(demo_defects_schema demo_ifc_parses demo_eval PROPERTIES FIXTURES_REQUIRED demo)
 set_tests_properties(demo_eval PROPERTIES PASS_REGULAR_EXPRESSION "detection: 13 ground truth")

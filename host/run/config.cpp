@@ -115,6 +115,7 @@ const std::vector<Option>& options() {
       {"quantify", "standards", DM_REF(standards)},
       {"outputs", "ifc", DM_REF(ifc)},
       {"outputs", "html", DM_REF(html)},
+      {"outputs", "las", DM_REF(las)},
       {"outputs", "map_pixels_per_metre", DM_REF(mapPixelsPerMetre), {1, 20000}},
   };
   return o;

@@ -56,6 +56,7 @@ struct RunConfig {
   // outputs
   bool ifc = true;
   bool html = true;
+  bool las = true;  // points.las beside points.ply
   int mapPixelsPerMetre = 400;  // inspection map resolution (PNG)
 
   nlohmann::json toJson() const;

@@ -10,6 +10,7 @@
 #include "report/html_report.h"
 #include "report/ifc.h"
 #include "report/inspection_map.h"
+#include "report/las.h"
 #include "report/ply.h"
 #include "interrupt.h"
 #include "run_status.h"
@@ -21,11 +22,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void writeCloud(const fs::path& out, const Cloud& cloud, const VoteResult& votes, const cluster::ClusterResult& clusters) {
+void writeCloud(const fs::path& out, const Cloud& cloud, const VoteResult& votes, const cluster::ClusterResult& clusters,
+                bool las) {
   report::LabelledCloud lc{cloud.cloud.points, cloud.cloud.rgb, votes.labels.cls, clusters.instanceOf};
   for (std::size_t i = 0; i < lc.cls.size(); ++i)
     if (lc.instance[i] < 0) lc.cls[i] = -1;  // noise points of no defect
   report::writePly(out / "points.ply", lc);
+  if (las) report::writeLas(out / "points.las", lc);
 }
 
 report::PlaneSegmentation surfaces(const Reconstruction& recon, const Cloud& cloud) {
@@ -91,7 +94,7 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
   const RunConfig& cfg = ctx.config;
   const io::Dataset& ds = in.dataset;
   // The cloud first: defects.json records its hash, so `eval` knows the points.ply it was written with.
-  writeCloud(cfg.out, cloud, votes, clusters);
+  writeCloud(cfg.out, cloud, votes, clusters, cfg.las);
   throwIfInterrupted();
   const report::DefectsSummary summary{ds.file.string(),          static_cast<int>(ds.frames.size()), facts.framesUsed,
                                        cloud.cloud.points.size(), votes.defectPoints,                recon.source,

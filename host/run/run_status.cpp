@@ -14,7 +14,7 @@ namespace dm::run {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const char* const kRunOutputs[] = {"defects.json", "points.ply", "inspection_map.png", "inspection_map.svg",
+const char* const kRunOutputs[] = {"defects.json", "points.ply", "points.las", "inspection_map.png", "inspection_map.svg",
                                    "report.html",  "defects.ifc", "sparse",            nullptr};
 
 namespace {
