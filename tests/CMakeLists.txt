@@ -51,7 +51,8 @@ add_executable(defectmap_tests
   host/sfm/colmap_diagnosis_test.cpp
   host/report/ifc_geometry_test.cpp
   host/report/surface_names_test.cpp
-  host/report/las_test.cpp)
+  host/report/las_test.cpp
+  host/report/html_report_test.cpp)
 target_include_directories(defectmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR})
 target_link_libraries(defectmap_tests PRIVATE defectmap_host defectmap_engine defectmap_ref defectmap_spirv_headers defectmap_testdata Catch2::Catch2)
 # Real test data lives beside the repository (../shared/data), never copied into it.

@@ -196,6 +196,18 @@ void loadFrames(const json& j, const Ctx& c, Dataset& d) {
     if (!names.insert(f.name).second) throw c.error("frames", "duplicate frame name '" + f.name + "'");
 }
 
+void loadInspection(const json& j, const Ctx& c, InspectionInfo& info) {
+  if (!j.is_object()) throw c.error("inspection", "expected an object of texts (structure, element, inspector, ...)");
+  onlyKeys(j, {"structure", "element", "inspector", "organisation", "date", "sequence"}, c, "inspection");
+  for (auto [key, field] : {std::pair{"structure", &info.structure}, std::pair{"element", &info.element},
+                            std::pair{"inspector", &info.inspector}, std::pair{"organisation", &info.organisation},
+                            std::pair{"date", &info.date}, std::pair{"sequence", &info.sequence}}) {
+    if (!j.contains(key)) continue;
+    if (!j[key].is_string()) throw c.error(std::string("inspection.") + key, "expected a text");
+    *field = j[key].get<std::string>();
+  }
+}
+
 void loadPoses(const json& j, const Ctx& c, Dataset& d) {
   onlyKeys(j, {"format", "path"}, c, "poses");
   const std::string format = j.value("format", "");
@@ -337,8 +349,10 @@ Dataset loadDataset(const fs::path& file) {
   }
   try {
     onlyKeys(j, {"format", "version", "units", "source", "class_names", "class_aliases", "rgb_camera", "depth_camera",
-                 "depth_to_rgb", "depth_scale_mm", "depth_invalid", "calibration", "frames", "poses", "transfer"},
+                 "depth_to_rgb", "depth_scale_mm", "depth_invalid", "calibration", "frames", "poses", "transfer",
+                 "inspection"},
              c, "");
+    if (j.contains("inspection")) loadInspection(j["inspection"], c, d.inspection);
     if (j.value("format", "defectmap-dataset") != "defectmap-dataset") throw c.error("format", "expected \"defectmap-dataset\"");
     if (j.value("version", 1) != 1) throw c.error("version", "only version 1 is known");
     loadCameras(j, c, d);

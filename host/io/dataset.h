@@ -25,8 +25,19 @@ struct Frame {
   std::optional<geom::Pose> pose;  // world -> camera (mm), when the dataset has known poses
 };
 
+// Who and what the sequence inspects, for the report's header (dataset.json "inspection"; every field optional).
+struct InspectionInfo {
+  std::string structure;  // e.g. "Bridge A12, abutment 2"
+  std::string element;    // e.g. "east face, footing to bearing shelf"
+  std::string inspector;  // the person responsible
+  std::string organisation;
+  std::string date;       // of the recording, as written (ISO 8601 recommended)
+  std::string sequence;   // the recording's own name or id
+};
+
 struct Dataset {
   std::filesystem::path root, file;  // folder and dataset.json
+  InspectionInfo inspection;
   geom::Camera rgb, depth;           // depth == rgb geometry when registered
   bool depthRegistered = false;      // depth already in RGB geometry
   geom::Pose depthToRgb;             // mm

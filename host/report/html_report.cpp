@@ -50,7 +50,17 @@ std::string htmlReport(const HtmlInput& in) {
     << ".defect{display:inline-block;vertical-align:top;margin:0 1em 1em 0;width:330px;font-size:13px}"
     << ".defect img{max-width:320px;border:1px solid #999}.sw{display:inline-block;width:12px;height:12px;margin-right:4px}"
     << "img.map{max-width:100%;border:1px solid #999}@media print{.defect{page-break-inside:avoid}}</style></head><body>\n";
-  h << "<h1>" << esc(in.title) << "</h1>\n<p>Scene: <code>" << esc(in.scene) << "</code></p>\n<table>";
+  h << "<h1>" << esc(in.title) << "</h1>\n";
+  // The header: what, who, when, how.
+  const ReportHeader& hd = in.header;
+  h << "<table class=header>";
+  for (const auto& [k, v] : {std::pair{"Structure", hd.structure}, std::pair{"Element", hd.element},
+                             std::pair{"Inspection date", hd.inspectionDate}, std::pair{"Inspector", hd.inspector},
+                             std::pair{"Organisation", hd.organisation}, std::pair{"Sequence", hd.sequence},
+                             std::pair{"Method", hd.method}, std::pair{"Device", hd.device},
+                             std::pair{"Report generated", hd.generated}})
+    if (!v.empty()) h << "<tr><th class=l>" << k << "</th><td class=l>" << esc(v) << "</td></tr>";
+  h << "</table>\n<p>Scene: <code>" << esc(in.scene) << "</code></p>\n<table>";
   for (const auto& [k, v] : in.facts) h << "<tr><th class=l>" << esc(k) << "</th><td class=l>" << esc(v) << "</td></tr>";
   h << "</table>\n<h2>Summary</h2>\n<table><tr><th class=l>class</th><th>defects</th></tr>";
   int counts[kClassCount] = {};

@@ -12,9 +12,19 @@
 
 namespace dm::report {
 
+// The report's header: what was inspected, by whom, when, and how (each line shown as given; the caller fills
+// defaults).
+struct ReportHeader {
+  std::string structure, element, inspector, organisation, inspectionDate, sequence;
+  std::string method;     // e.g. "defectmap 0.1.0: known poses, two-stage voting (0.5 / 0.5), ..."
+  std::string device;
+  std::string generated;  // when the report was written (UTC)
+};
+
 struct HtmlInput {
   std::string title;
   std::string scene;
+  ReportHeader header;
   std::vector<quantify::DefectRecord> const* defects = nullptr;
   std::map<int, std::vector<unsigned char>> crops;  // defect id -> JPEG bytes
   std::vector<unsigned char> mapPng;

@@ -1,10 +1,12 @@
 #include "outputs_stage.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <map>
 
 #include "core/classes.h"
+#include "core/version.h"
 #include "io/atomic_write.h"
 #include "report/defects_json.h"
 #include "report/html_report.h"
@@ -73,17 +75,32 @@ void writeHtml(const RunContext& ctx, const DatasetInput& in, const Reconstructi
                const VoteResult& votes, Quantified& q, const OutputFacts& facts, const std::string& name) {
   const io::Dataset& ds = in.dataset;
   report::HtmlInput hi;
-  hi.title = "defectmap inspection report: " + name;
+  const io::InspectionInfo& info = ds.inspection;
+  const std::string structure = info.structure.empty() ? name : info.structure;
+  hi.title = "Inspection report: " + structure + (info.element.empty() ? "" : ", " + info.element);
+  hi.header.structure = structure;
+  hi.header.element = info.element.empty() ? "(not given in dataset.json \"inspection\")" : info.element;
+  hi.header.inspector = info.inspector.empty() ? "(not given in dataset.json \"inspection\")" : info.inspector;
+  hi.header.organisation = info.organisation;
+  hi.header.inspectionDate = info.date.empty() ? "(not given; the run: " + isoNowUtc().substr(0, 10) + ")" : info.date;
+  hi.header.sequence = (info.sequence.empty() ? ds.root.filename().string() : info.sequence) + " (" +
+                       std::to_string(ds.frames.size()) + " RGB-D frames)";
+  char method[256];
+  std::snprintf(method, sizeof method, "defectmap %s: %s; two-stage multi-view voting (tau1 %.2f, tau2 %.2f); "
+                "DBSCAN with direction split; widths from the crack's contrast deficit fused over views",
+                fullVersion().c_str(), recon.source.c_str(), ctx.config.vote.tau1, ctx.config.vote.tau2);
+  hi.header.method = method;
+  hi.header.device = facts.device;
+  hi.header.generated = isoNowUtc();
   hi.scene = ds.file.string();
   hi.defects = &q.records;
   hi.crops = std::move(q.crops);
   std::ifstream png(ctx.config.out / "inspection_map.png", std::ios::binary);
   hi.mapPng.assign(std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>());
   hi.standards = q.tables;
-  hi.facts = {{"frames", std::to_string(facts.framesUsed) + " of " + std::to_string(ds.frames.size())},
+  hi.facts = {{"frames used", std::to_string(facts.framesUsed) + " of " + std::to_string(ds.frames.size())},
               {"poses", recon.source},
-              {"points", std::to_string(cloud.cloud.points.size()) + " (" + std::to_string(votes.defectPoints) + " defect points)"},
-              {"device", facts.device}};
+              {"points", std::to_string(cloud.cloud.points.size()) + " (" + std::to_string(votes.defectPoints) + " defect points)"}};
   io::writeAtomic(ctx.config.out / "report.html", report::htmlReport(hi));
 }
 

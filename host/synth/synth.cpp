@@ -172,6 +172,14 @@ json datasetJson(const SynthOptions& o, const Sensor& s, const Photometry& ph, i
   j["class_names"] = kClassNames;
   j["poses"] = {{"format", "colmap_text"}, {"path", "gt_sparse"}};
   j["source"] = {{"generator", "defectmap synth"}, {"preset", o.preset}, {"seed", o.seed}};
+  // What a recording would say of itself, for the report's header.
+  const std::string structure = o.preset == "diaphragm" ? "synthetic box girder" : "synthetic abutment";
+  const std::string element = o.preset == "diaphragm" ? "diaphragm cell: end wall, side walls, ceiling"
+                              : o.preset == "ci"        ? "wall and footing step (small)"
+                                                        : "wall on a footing step, with a pilaster";
+  j["inspection"] = {{"structure", structure},
+                     {"element", element},
+                     {"sequence", "defectmap synth --preset " + o.preset + " --seed " + std::to_string(o.seed)}};
   for (int i = 0; i < frames; ++i) {
     const std::string n = frameName(i);
     j["frames"].push_back({{"name", n},

@@ -225,3 +225,30 @@ TEST_CASE("frame patterns carry per-frame pose files (7-Scenes without listing e
   fs::remove_all(dir);
 }
 
+TEST_CASE("dataset.json's inspection block: texts for the report, checked", "[io][dataset]") {
+  const fs::path dir = fs::temp_directory_path() / "dm_dataset_inspection";
+  fs::create_directories(dir);
+  for (const char* f : {"a.png", "a_depth.png"}) std::ofstream(dir / f) << "x";
+  nlohmann::json j;
+  j["rgb_camera"] = {{"fx", 500.0}, {"fy", 500.0}, {"cx", 319.5}, {"cy", 239.5}, {"width", 640}, {"height", 480}};
+  j["depth_camera"] = "registered";
+  j["frames"] = {{{"rgb", "a.png"}, {"depth", "a_depth.png"}}};
+  j["inspection"] = {{"structure", "Bridge A12"}, {"element", "abutment 2, east face"}, {"inspector", "A. Engineer"},
+                     {"date", "2026-11-30"}};
+  write(dir / "dataset.json", j.dump());
+  const auto d = io::loadDataset(dir / "dataset.json");
+  CHECK(d.inspection.structure == "Bridge A12");
+  CHECK(d.inspection.element == "abutment 2, east face");
+  CHECK(d.inspection.inspector == "A. Engineer");
+  CHECK(d.inspection.date == "2026-11-30");
+  CHECK(d.inspection.sequence.empty());
+  j["inspection"]["weather"] = "rain";
+  write(dir / "dataset.json", j.dump());
+  CHECK_THROWS_WITH(io::loadDataset(dir / "dataset.json"), Catch::Matchers::ContainsSubstring("inspection"));
+  j["inspection"].erase("weather");
+  j["inspection"]["date"] = 20261130;
+  write(dir / "dataset.json", j.dump());
+  CHECK_THROWS_WITH(io::loadDataset(dir / "dataset.json"), Catch::Matchers::ContainsSubstring("inspection.date: expected a text"));
+  fs::remove_all(dir);
+}
+
