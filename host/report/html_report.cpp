@@ -1,5 +1,6 @@
 #include "html_report.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -41,15 +42,131 @@ std::string measured(const quantify::DefectRecord& d, const std::string& key, in
 
 }  // namespace
 
+// The page's look on screen and on paper (A4, the map whole, a defect never split across pages).
+constexpr const char* kStyle =
+    "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse;margin:1em 0}"
+    "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}"
+    "td.z{color:#bbb}.defect{display:inline-block;vertical-align:top;margin:0 1.5em 1.5em 0;width:580px;font-size:13px}"
+    ".defect img{max-width:570px;border:1px solid #999;display:block;margin:4px 0}.defect table{margin:4px 0;font-size:12px}"
+    ".sw{display:inline-block;width:12px;height:12px;margin-right:4px}img.map{max-width:100%;border:1px solid #999}"
+    "#map{position:relative;border:1px solid #999;overflow:hidden;background:white}"
+    "#map svg{display:block;width:100%;height:auto;max-height:75vh;cursor:grab;touch-action:none}"
+    "#map svg g.defect{cursor:pointer}#map svg g.defect:hover path{stroke:#000;stroke-width:3}"
+    ".mapctl{position:absolute;top:6px;right:6px}.mapctl button{font-size:16px;width:2em;margin-left:2px}"
+    ".note{color:#555;font-size:12px}.bl{color:#b35900}"
+    "@media print{@page{size:A4 landscape;margin:12mm}body{margin:0;font-size:11px}.mapctl,.noprint{display:none}"
+    "#map svg{max-height:none}.defect{break-inside:avoid;page-break-inside:avoid;width:48%}"
+    ".defect img{max-width:100%}h2{break-after:avoid;page-break-after:avoid}tr{break-inside:avoid}"
+    "a{color:inherit;text-decoration:none}}";
+
+// Pan and zoom of the inline map by its viewBox (wheel or buttons to zoom about a point, drag to pan, "fit" to
+// see it whole), and a click on a defect takes the reader to its card. No library: a few lines of plain script.
+constexpr const char* kMapScript = R"JS(
+(function(){var box=document.getElementById('map');if(!box)return;var svg=box.querySelector('svg');if(!svg)return;
+var W=svg.viewBox.baseVal.width,H=svg.viewBox.baseVal.height,v={x:0,y:0,w:W,h:H};
+function set(){svg.setAttribute('viewBox',v.x+' '+v.y+' '+v.w+' '+v.h);}
+function pt(e){var r=svg.getBoundingClientRect();return{x:v.x+(e.clientX-r.left)/r.width*v.w,y:v.y+(e.clientY-r.top)/r.height*v.h};}
+function zoom(f,c){var nw=Math.min(W,Math.max(W/64,v.w/f)),k=nw/v.w;v.x=c.x-(c.x-v.x)*k;v.y=c.y-(c.y-v.y)*k;v.w=nw;v.h=v.h*k;set();}
+svg.addEventListener('wheel',function(e){e.preventDefault();zoom(e.deltaY<0?1.25:0.8,pt(e));},{passive:false});
+var drag=null;svg.addEventListener('pointerdown',function(e){drag={x:e.clientX,y:e.clientY,v:{x:v.x,y:v.y},moved:false};});
+window.addEventListener('pointermove',function(e){if(!drag)return;var r=svg.getBoundingClientRect();
+var dx=e.clientX-drag.x,dy=e.clientY-drag.y;if(Math.abs(dx)+Math.abs(dy)>3)drag.moved=true;
+v.x=drag.v.x-dx/r.width*v.w;v.y=drag.v.y-dy/r.height*v.h;set();});
+window.addEventListener('pointerup',function(){setTimeout(function(){drag=null;},0);});
+box.querySelectorAll('.mapctl button').forEach(function(b){b.addEventListener('click',function(){var z=+b.dataset.z;
+if(!z){v={x:0,y:0,w:W,h:H};set();}else zoom(z,{x:v.x+v.w/2,y:v.y+v.h/2});});});
+svg.querySelectorAll('g.defect').forEach(function(g){g.addEventListener('click',function(){if(drag&&drag.moved)return;
+var t=document.getElementById('d'+g.dataset.id);if(t)t.scrollIntoView({behavior:'smooth'});});});
+})();
+)JS";
+
+// The map's SVG as it goes inline: without an XML declaration.
+std::string inlineSvg(std::string svg) {
+  if (svg.rfind("<?xml", 0) == 0) svg.erase(0, svg.find("?>") + 2);
+  return svg;
+}
+
+// One standard's grades over the defects it grades: how many in each grade, how many of them borderline.
+void gradeSummary(std::ostringstream& h, const quantify::GradeTable& t, const std::vector<quantify::DefectRecord>& defects) {
+  std::map<std::string, std::pair<int, int>> byGrade;  // grade -> (defects, borderline)
+  int graded = 0, ungraded = 0;
+  for (const auto& d : defects) {
+    if (d.cls != t.cls) continue;
+    bool found = false;
+    for (const auto& g : d.grades)
+      if (g.standard == t.id) ++byGrade[g.grade].first, byGrade[g.grade].second += g.borderline, found = true;
+    graded += found, ungraded += !found;
+  }
+  h << "<tr><td class=l rowspan=" << t.steps.size() << "><b>" << esc(t.id) << "</b><br><small>" << esc(t.title)
+    << (t.source.empty() || t.source == t.title ? "" : "; " + esc(t.source)) << "</small></td><td class=l rowspan=" << t.steps.size() << ">" << kClasses[t.cls].label << " (" << esc(t.measure)
+    << ")</td>";
+  for (std::size_t i = 0; i < t.steps.size(); ++i) {
+    const auto& st = t.steps[i];
+    const auto it = byGrade.find(st.grade);
+    const int n = it == byGrade.end() ? 0 : it->second.first, b = it == byGrade.end() ? 0 : it->second.second;
+    if (i) h << "<tr>";
+    h << "<td class=l>" << esc(st.grade) << "</td><td" << (n ? "" : " class=z") << ">" << n << "</td><td"
+      << (b ? " class=bl" : " class=z") << ">" << b << "</td></tr>";
+  }
+  if (ungraded) h << "<tr><td colspan=5 class=\"l note\">" << ungraded << " " << kClasses[t.cls].label
+                  << " not graded (no length or no measure)</td></tr>";
+}
+
+std::string widthText(const quantify::DefectRecord& d) {
+  if (!isLineClass(d.cls)) return "";
+  return d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) : measured(d, "mean_width_mm", 2);
+}
+
+// Its grades under the chosen standards; "no standard" where none of them grades its class.
+std::string gradesText(const quantify::DefectRecord& d, const std::vector<quantify::GradeTable>& standards) {
+  std::string out;
+  for (const auto& g : d.grades)
+    out += esc(g.standard) + ": " + esc(g.grade) +
+           (g.borderline ? " <span class=bl>(borderline: " + esc(g.otherGrade) + ")</span>" : "") + "<br>";
+  if (out.empty())
+    out = std::any_of(standards.begin(), standards.end(), [&](const auto& t) { return t.cls == d.cls; })
+              ? "not graded" : "no standard";
+  return out;
+}
+
+// One defect: its crop, what was measured with the intervals, how it was voted and where it was seen, its grades.
+void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const HtmlInput& in) {
+  h << "<div class=defect id=\"d" << d.id << "\"><b>#" << d.id << " " << kClasses[d.cls].label << "</b>";
+  if (!d.views.empty())
+    h << " &mdash; " << esc(d.views[0].image) << " at " << fmt(d.views[0].distanceMm, 0) << " mm"
+      << (d.views[0].truncated ? " (cut by the image border there)" : "");
+  const auto it = in.crops.find(d.id);
+  if (it != in.crops.end())
+    h << "<img alt=\"defect " << d.id << "\" src=\"data:image/jpeg;base64," << detect::base64Encode(it->second) << "\">";
+  h << "<table>";
+  auto row = [&](const std::string& k, const std::string& v) {
+    if (!v.empty()) h << "<tr><th class=l>" << k << "</th><td class=l>" << v << "</td></tr>";
+  };
+  if (isLineClass(d.cls)) {
+    row("length (mm)", measured(d, "length_mm", 1) + (d.lengthSource == "points" ? " (from its points: every view cuts it)" : ""));
+    row("end to end (mm)", measured(d, "end_to_end_mm", 1));
+    row("mean width (mm)", d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) + " (below what the images resolve)"
+                                             : measured(d, "mean_width_mm", 2));
+    row("max width (mm)", measured(d, "max_width_mm", 2));
+    if (d.width)
+      row("width from", "contrast " + fmt(1 - d.width->interiorReflectance, 2) + " &plusmn; " +
+                            fmt(d.width->reflectanceUncertainty, 2) + " (" + esc(d.width->contrastSource) + "), " +
+                            std::to_string(d.width->views) + " views, " + std::to_string(d.width->profiles) + " profiles");
+  } else {
+    row("area (mm&sup2;)", measured(d, "area_mm2", 0));
+    row("length &times; width (mm)", measured(d, "length_mm", 0) + " &times; " + measured(d, "width_mm", 0));
+  }
+  row("votes", "measured in " + std::to_string(d.views.size()) + " views; detected in " + fmt(100 * d.meanVd, 0) +
+                   " % of the views that see it, its class in " + fmt(100 * d.meanVc, 0) + " % of those");
+  row("grades", gradesText(d, in.standards));
+  h << "</table></div>\n";
+}
+
 std::string htmlReport(const HtmlInput& in) {
   const auto& defects = *in.defects;
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" << esc(in.title) << "</title>\n<style>"
-    << "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse;margin:1em 0}"
-    << "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td.l,th.l{text-align:left}"
-    << ".defect{display:inline-block;vertical-align:top;margin:0 1em 1em 0;width:330px;font-size:13px}"
-    << ".defect img{max-width:320px;border:1px solid #999}.sw{display:inline-block;width:12px;height:12px;margin-right:4px}"
-    << "img.map{max-width:100%;border:1px solid #999}@media print{.defect{page-break-inside:avoid}}</style></head><body>\n";
+    << kStyle << "</style></head><body>\n";
   h << "<h1>" << esc(in.title) << "</h1>\n";
   // The header: what, who, when, how.
   const ReportHeader& hd = in.header;
@@ -68,46 +185,47 @@ std::string htmlReport(const HtmlInput& in) {
   for (int c = 0; c < kClassCount; ++c)
     if (counts[c]) h << "<tr><td class=l>" << kClasses[c].label << "</td><td>" << counts[c] << "</td></tr>";
   h << "<tr><th class=l>all</th><th>" << defects.size() << "</th></tr></table>\n";
-  for (const auto& t : in.standards) {
-    std::map<std::string, int> byGrade;
-    for (const auto& d : defects)
-      for (const auto& g : d.grades)
-        if (g.standard == t.id) ++byGrade[g.grade];
-    if (byGrade.empty()) continue;
-    h << "<p><b>" << esc(t.id) << "</b> (" << esc(t.title) << "): ";
-    bool first = true;
-    for (const auto& s : t.steps)
-      if (byGrade.count(s.grade)) h << (first ? "" : ", ") << esc(s.grade) << " " << byGrade[s.grade], first = false;
-    h << "<br><small>" << esc(t.source) << "</small></p>\n";
+  // By grade, under the standards chosen for the structure; the classes no chosen standard grades say so.
+  if (!in.standards.empty()) {
+    h << "<table class=grades><tr><th class=l>standard</th><th class=l>class (measure)</th><th class=l>grade</th>"
+      << "<th>defects</th><th>of them borderline</th></tr>";
+    for (const auto& t : in.standards) gradeSummary(h, t, defects);
+    h << "</table>\n";
   }
-  if (!in.mapPng.empty())
+  {
+    std::string none;
+    for (int c = 0; c < kClassCount; ++c) {
+      if (!counts[c]) continue;
+      const bool graded = std::any_of(in.standards.begin(), in.standards.end(), [&](const auto& t) { return t.cls == c; });
+      if (!graded) none += (none.empty() ? "" : ", ") + std::string(kClasses[c].label) + " " + std::to_string(counts[c]);
+    }
+    if (!none.empty()) h << "<p class=note>No standard chosen for this structure grades: " << none << ".</p>\n";
+  }
+  h << "<p class=note>Borderline: the 95 % interval of the graded measure reaches a neighbouring grade.</p>\n";
+  if (!in.mapSvg.empty())
+    h << "<h2>Inspection map</h2>\n<p class=\"note noprint\">Wheel or + / &minus; to zoom, drag to pan, click a defect for "
+         "its card.</p>\n<div id=map><div class=mapctl><button data-z=\"1.5\" title=\"zoom in\">+</button><button "
+         "data-z=\"0.667\" title=\"zoom out\">&minus;</button><button data-z=\"0\" title=\"whole map\">&#8634;</button></div>\n"
+      << inlineSvg(in.mapSvg) << "\n</div>\n";
+  else if (!in.mapPng.empty())
     h << "<h2>Inspection map</h2>\n<img class=map alt=\"inspection map\" src=\"data:image/png;base64," << detect::base64Encode(in.mapPng) << "\">\n";
   h << "<h2>Defects</h2>\n<table><tr><th>id</th><th class=l>class</th><th>points</th><th>centroid (mm)</th>"
     << "<th>length (mm)</th><th>mean width (mm)</th><th>max width (mm)</th><th>area (mm&sup2;)</th><th class=l>grades</th><th class=l>image</th></tr>\n";
   for (const auto& d : defects) {
-    h << "<tr><td>" << d.id << "</td><td class=l>" << kClasses[d.cls].label << "</td><td>" << d.points << "</td><td>"
+    h << "<tr><td><a href=\"#d" << d.id << "\">" << d.id << "</a></td><td class=l>" << kClasses[d.cls].label << "</td><td>" << d.points << "</td><td>"
       << fmt(d.centroid.x(), 0) << ", " << fmt(d.centroid.y(), 0) << ", " << fmt(d.centroid.z(), 0) << "</td><td>"
-      << measured(d, "length_mm", 1) << "</td><td>" << (d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) : measured(d, "mean_width_mm", 2))
-      << "</td><td>" << measured(d, "max_width_mm", 2) << "</td><td>" << measured(d, "area_mm2", 0) << "</td><td class=l>";
-    for (const auto& g : d.grades) h << esc(g.standard) << ": " << esc(g.grade) << (g.borderline ? " (borderline)" : "") << "<br>";
-    h << "</td><td class=l>" << (d.views.empty() ? "" : esc(d.views[0].image)) << "</td></tr>\n";
+      << measured(d, "length_mm", 1) << "</td><td>" << widthText(d) << "</td><td>" << measured(d, "max_width_mm", 2)
+      << "</td><td>" << measured(d, "area_mm2", 0) << "</td><td class=l>" << gradesText(d, in.standards) << "</td><td class=l>"
+      << (d.views.empty() ? "" : esc(d.views[0].image)) << "</td></tr>\n";
   }
-  h << "</table>\n<h2>Representative images</h2>\n";
-  for (const auto& d : defects) {
-    h << "<div class=defect><b>#" << d.id << " " << kClasses[d.cls].label << "</b>";
-    if (!d.views.empty()) h << " in " << esc(d.views[0].image);
-    h << "<br>";
-    const auto it = in.crops.find(d.id);
-    if (it != in.crops.end()) h << "<img alt=\"defect " << d.id << "\" src=\"data:image/jpeg;base64," << detect::base64Encode(it->second) << "\"><br>";
-    if (isLineClass(d.cls))
-      h << "length " << measured(d, "length_mm", 1) << " mm, width " << (d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) : measured(d, "mean_width_mm", 2))
-        << " mm (max " << measured(d, "max_width_mm", 2) << ")";
-    else
-      h << "area " << measured(d, "area_mm2", 0) << " mm&sup2;, " << measured(d, "length_mm", 0) << " &times; " << measured(d, "width_mm", 0) << " mm";
-    h << "</div>\n";
-  }
+  h << "</table>\n<h2>Defects one by one</h2>\n<p class=note>Each crop is from the defect's representative view (the one "
+       "that sees most of it), at that view's scale (the bar); the outline is its region there. Figures are fused over "
+       "every view that measured it.</p>\n";
+  for (const auto& d : defects) defectCard(h, d, in);
   h << "<p><small>Uncertainties are 95 % intervals from the pixel footprint, the image noise and the depth noise at the "
-       "measured distance. Generated by defectmap.</small></p>\n</body></html>\n";
+       "measured distance, and for crack widths the contrast's. Generated by defectmap.</small></p>\n";
+  if (!in.mapSvg.empty()) h << "<script>" << kMapScript << "</script>\n";
+  h << "</body></html>\n";
   return h.str();
 }
 

@@ -1,6 +1,8 @@
-// report.html: one self-contained file (images inlined as data URIs) for the inspector: summary counts by
-// class and by grade, the inspection map, a table of the defects, and per defect a crop of its representative
-// image with the mask outline and the measurement drawn on it.
+// report.html: one self-contained file that works offline (images inlined as data URIs, no script or font from
+// the network) for the inspector: a header (what, who, when, how), counts by class and by grade under the
+// standards chosen for the structure, the inspection map inline as SVG with pan and zoom, a table of the
+// defects, and per defect a card: a crop of its representative image with its outline and a scale bar, its
+// measurements with their 95 % intervals, its votes and its grades. A print stylesheet lays it out on A4.
 #pragma once
 #include <filesystem>
 #include <map>
@@ -27,7 +29,8 @@ struct HtmlInput {
   ReportHeader header;
   std::vector<quantify::DefectRecord> const* defects = nullptr;
   std::map<int, std::vector<unsigned char>> crops;  // defect id -> JPEG bytes
-  std::vector<unsigned char> mapPng;
+  std::vector<unsigned char> mapPng;   // shown when there is no SVG
+  std::string mapSvg;                  // inspection_map.svg's text: inline, with pan and zoom
   std::vector<quantify::GradeTable> standards;
   std::vector<std::pair<std::string, std::string>> facts;  // run facts shown at the top (label, value)
 };

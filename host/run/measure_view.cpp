@@ -12,23 +12,44 @@ namespace dm::run {
 
 namespace {
 
-// The representative image: a crop with the region's outline and the figure.
-std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& region, int cls, const std::string& label) {
+// A round length for a scale bar about a quarter of `spanMm`: 1, 2 or 5 times a power of ten.
+double roundBar(double spanMm) {
+  const double target = 0.25 * spanMm, p = std::pow(10.0, std::floor(std::log10(target)));
+  for (double m : {5.0, 2.0, 1.0})
+    if (m * p <= target) return m * p;
+  return p;
+}
+
+// The representative image: a crop around the region, enlarged to a readable size (the longer side about 560
+// px, at most 4x), the region's outline, and a scale bar at the view's footprint there (`mmPerPx`: surface mm
+// per image pixel at the defect; no bar when unknown). No figure is burned in: the report's captions give the
+// fused figures, which a single view's would contradict.
+std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& region, int cls, double mmPerPx) {
   const int pad = 40;
   cv::Rect box = region.box;
   box.x -= pad, box.y -= pad, box.width += 2 * pad, box.height += 2 * pad;
   box &= cv::Rect(0, 0, bgr.cols, bgr.rows);
-  cv::Mat c = bgr(box).clone();
+  const double s = std::min(4.0, 560.0 / std::max(box.width, box.height));
+  cv::Mat c;
+  cv::resize(bgr(box), c, cv::Size(), s, s, s < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(region.mask(box).clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  cv::findContours(region.mask(box).clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  for (auto& ct : contours)
+    for (auto& q : ct) q = cv::Point(static_cast<int>(std::lround((q.x + 0.5) * s - 0.5)), static_cast<int>(std::lround((q.y + 0.5) * s - 0.5)));
   const auto col = classColour(cls);
-  cv::drawContours(c, contours, -1, cv::Scalar(col[2], col[1], col[0]), 1, cv::LINE_AA);
-  const double s = std::min(1.0, 320.0 / std::max(c.cols, c.rows));
-  if (s < 1) cv::resize(c, c, cv::Size(), s, s, cv::INTER_AREA);
-  cv::putText(c, label, {4, c.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-  cv::putText(c, label, {4, c.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::drawContours(c, contours, -1, cv::Scalar(col[2], col[1], col[0]), s >= 2 ? 2 : 1, cv::LINE_AA);
+  if (mmPerPx > 0 && std::isfinite(mmPerPx)) {
+    const double mmPerCropPx = mmPerPx / s, bar = roundBar(c.cols * mmPerCropPx);
+    const int len = static_cast<int>(std::lround(bar / mmPerCropPx)), x0 = 10, y0 = c.rows - 12;
+    char t[32];
+    std::snprintf(t, sizeof t, bar >= 1 ? "%.0f mm" : "%.1f mm", bar);
+    cv::rectangle(c, {x0 - 1, y0 - 5}, {x0 + len + 1, y0 + 1}, cv::Scalar(0, 0, 0), cv::FILLED);
+    cv::rectangle(c, {x0, y0 - 4}, {x0 + len, y0}, cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::putText(c, t, {x0, y0 - 9}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+    cv::putText(c, t, {x0, y0 - 9}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
   std::vector<unsigned char> jpeg;
-  cv::imencode(".jpg", c, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
+  cv::imencode(".jpg", c, jpeg, {cv::IMWRITE_JPEG_QUALITY, 88});
   return jpeg;
 }
 
@@ -57,8 +78,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
   mv.regionComponents = region.components;
   mv.truncated = region.box.x <= 1 || region.box.y <= 1 || region.box.x + region.box.width >= cam.width - 1 ||
                  region.box.y + region.box.height >= cam.height - 1;
-  std::string label;
-  char b[96];
+  double mmPerPx = 0;  // the footprint at the defect, for the crop's scale bar
   if (isLineClass(instance.cls)) {
     // The class's other pixels: other cracks, whose crossings a profile must not measure as this one.
     cv::Mat others = cv::Mat::zeros(region.mask.size(), CV_8U);
@@ -71,15 +91,15 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
     }
     auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions, v.rays, others);
     mv.values = quantify::crackValues(m);
-    std::snprintf(b, sizeof b, "L %.0f mm", m.length.value);
+    mmPerPx = m.pixelSizeMm;
     out.crack = std::move(m);
   } else {
     const auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
     mv.values = quantify::areaValues(m);
-    std::snprintf(b, sizeof b, "A %.0f mm2", m.area.value);
+    // The region's mean footprint: its area over its pixels (tilt included).
+    if (region.pixels > 0 && m.area.value > 0) mmPerPx = std::sqrt(m.area.value / region.pixels);
   }
-  label = b;
-  if (makeCrop) out.crop = crop(bgr, region, instance.cls, label);
+  if (makeCrop) out.crop = crop(bgr, region, instance.cls, mmPerPx);
   out.view = std::move(mv);
   return out;
 }

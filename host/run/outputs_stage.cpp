@@ -97,6 +97,8 @@ void writeHtml(const RunContext& ctx, const DatasetInput& in, const Reconstructi
   hi.crops = std::move(q.crops);
   std::ifstream png(ctx.config.out / "inspection_map.png", std::ios::binary);
   hi.mapPng.assign(std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>());
+  std::ifstream svg(ctx.config.out / "inspection_map.svg", std::ios::binary);
+  hi.mapSvg.assign(std::istreambuf_iterator<char>(svg), std::istreambuf_iterator<char>());
   hi.standards = q.tables;
   hi.facts = {{"frames used", std::to_string(facts.framesUsed) + " of " + std::to_string(ds.frames.size())},
               {"poses", recon.source},

@@ -24,3 +24,49 @@ TEST_CASE("the report's header says what, who, when and how", "[report][html]") 
   CHECK(html.find("<th class=l>Method</th>") != std::string::npos);
   CHECK(html.find("Organisation") == std::string::npos);  // not given: no empty line
 }
+
+TEST_CASE("the report's summary counts grades and borderlines per chosen standard, and says what no standard grades",
+          "[report][html]") {
+  std::vector<quantify::DefectRecord> defects(4);
+  defects[0].id = 1, defects[0].cls = 0, defects[0].grades = {{"T", "within", false, ""}};
+  defects[1].id = 2, defects[1].cls = 0, defects[1].grades = {{"T", "exceeds", true, "within"}};
+  defects[2].id = 3, defects[2].cls = 0, defects[2].grades = {{"T", "exceeds", false, ""}};
+  defects[3].id = 4, defects[3].cls = 2;  // spalling: no table grades it
+  quantify::GradeTable t;
+  t.id = "T", t.title = "a test table", t.source = "nowhere", t.cls = 0, t.measure = "max_width_mm";
+  t.steps = {{"within", 0.3}, {"exceeds", std::nullopt}};
+  report::HtmlInput in;
+  in.title = "t";
+  in.defects = &defects;
+  in.standards = {t};
+  const std::string html = report::htmlReport(in);
+  CHECK(html.find("<td class=l>within</td><td>1</td><td class=z>0</td>") != std::string::npos);
+  CHECK(html.find("<td class=l>exceeds</td><td>2</td><td class=bl>1</td>") != std::string::npos);
+  CHECK(html.find("No standard chosen for this structure grades: spalling 1.") != std::string::npos);
+  // Each defect's card, its grade with the neighbouring one where borderline; the area defect "no standard".
+  CHECK(html.find("<div class=defect id=\"d2\">") != std::string::npos);
+  CHECK(html.find("T: exceeds <span class=bl>(borderline: within)</span>") != std::string::npos);
+  const auto card4 = html.find("<div class=defect id=\"d4\">");
+  REQUIRE(card4 != std::string::npos);
+  CHECK(html.find("no standard", card4) < html.find("</div>", card4));
+  // No map given: no map and no script.
+  CHECK(html.find("<div id=map>") == std::string::npos);
+  CHECK(html.find("<script>") == std::string::npos);
+  CHECK(html.find("@media print") != std::string::npos);
+}
+
+TEST_CASE("the report inlines the map's SVG with its pan and zoom", "[report][html]") {
+  const std::vector<quantify::DefectRecord> none;
+  report::HtmlInput in;
+  in.title = "t";
+  in.defects = &none;
+  in.mapSvg = "<?xml version=\"1.0\"?><svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 10 10\"><g class=\"defect\" "
+              "data-id=\"0\"/></svg>";
+  const std::string html = report::htmlReport(in);
+  CHECK(html.find("<?xml") == std::string::npos);
+  const auto map = html.find("<div id=map>");
+  REQUIRE(map != std::string::npos);
+  CHECK(html.find("<svg xmlns", map) != std::string::npos);
+  CHECK(html.find("<script>") > html.find("</svg>"));
+  CHECK(html.find("addEventListener('wheel'") != std::string::npos);
+}

@@ -54,6 +54,22 @@ TEST_CASE("run: the GPU path and the reference kernels give the same defects; ru
   for (const auto& c : kClasses)
     if (c.name != c.label) CHECK(html.find(">" + std::string(c.name) + "<") == std::string::npos);
   CHECK(!std::regex_search(html, std::regex(R"([ >]-0(\.0+)?[,<])")));
+  // Self-contained and offline: the map inline (every defect's group), a card with its crop per defect, nothing
+  // fetched from the network.
+  {
+    const json defs = json::parse(test::slurp(gpuOut / "defects.json"))["defects"];
+    CHECK(html.find("<div id=map>") != std::string::npos);
+    for (const auto& d : defs) {
+      const std::string id = std::to_string(d["id"].get<int>());
+      CHECK(html.find("<g class=\"defect\" id=\"defect-" + id + "\"") != std::string::npos);
+      const auto card = html.find("<div class=defect id=\"d" + id + "\">");
+      REQUIRE(card != std::string::npos);
+      CHECK(html.find("data:image/jpeg;base64,", card) < html.find("</div>", card));
+    }
+    CHECK(!std::regex_search(html, std::regex(R"re((src|href)\s*=\s*"?(https?:)?//)re")));
+    CHECK(html.find("url(http") == std::string::npos);
+    CHECK(html.find("@media print") != std::string::npos);
+  }
   // The map's SVG: one group per defect with its id and class, labels clear of one another inside the surfaces,
   // surfaces named by orientation.
   {
