@@ -13,6 +13,7 @@ add_library(defectmap_host STATIC
   synth/synth.cpp
   cluster/dbscan.cpp
   cluster/instances.cpp
+  cluster/min_size.cpp
   core/backend.cpp
   core/version.cpp
   core/transfer.cpp

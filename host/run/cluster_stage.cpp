@@ -14,7 +14,11 @@ cluster::ClusterResult clusterStage(const RunContext& ctx, const Cloud& cloud, c
     if (o.eps <= 0) o.eps = 3.0 * ctx.config.densifyOptions.voxelMm;  // three voxels: neighbours across a one-voxel gap
     r = cluster::clusterDefects(cloud.cloud.points, votes.labels.cls, o);
   }
-  spdlog::info("cluster: {} defects", r.instances.size());
+  const cluster::MinSize& m = ctx.config.minSize;
+  m.check();
+  const int small = cluster::dropBelowMinSize(r, cloud.cloud.points, ctx.config.densifyOptions.voxelMm, m);
+  spdlog::info("cluster: {} defects ({} below the minimum size, {:g} mm of crack or {:g} mm² of area, left out)",
+               r.instances.size(), small, m.crackLengthMm, m.areaMm2);
   return r;
 }
 

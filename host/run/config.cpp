@@ -107,6 +107,8 @@ const std::vector<Option>& options() {
       {"cluster", "merge_angle_deg", DM_REF(cluster.mergeAngleDeg), {0, 90, true}},
       {"cluster", "remerge_gap_mm", DM_REF(cluster.remergeGap), {0, 1e5}},
       {"cluster", "min_piece", DM_REF(cluster.minPiece), {0, 1000000}},
+      {"cluster", "min_crack_length_mm", DM_REF(minSize.crackLengthMm), {0, 1e6}},
+      {"cluster", "min_area_mm2", DM_REF(minSize.areaMm2), {0, 1e9}},
       {"quantify", "measure_views", DM_REF(measureViews), {1, 1000}},
       {"quantify", "width_views", DM_REF(widthViews), {1, 1000}},
       {"quantify", "crack_interior_reflectance", DM_REF(crack.fallbackReflectance), {0, 1, true}},

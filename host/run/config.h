@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cluster/instances.h"
+#include "cluster/min_size.h"
 #include "quantify/crack.h"
 #include "sfm/densify.h"
 #include "vote/vote.h"
@@ -45,6 +46,7 @@ struct RunConfig {
 
   // cluster
   cluster::ClusterOptions cluster;
+  cluster::MinSize minSize;  // nothing smaller is reported
 
   // quantify
   quantify::CrackOptions crack;
