@@ -24,6 +24,7 @@ add_executable(defectmap_tests
   host/scale/align_test.cpp
   kernels/project_vote_test.cpp
   host/vote/vote_test.cpp
+  host/vote/region_classes_test.cpp
   host/vote/abutment_voting_test.cpp
   host/detect/masks_test.cpp
   host/detect/annotations_test.cpp

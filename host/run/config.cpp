@@ -100,6 +100,7 @@ const std::vector<Option>& options() {
       {"vote", "depth_tol_rel", DM_REF(vote.depthTolRel), {0, 0.5}},
       {"vote", "frame_batch", DM_REF(frameBatch), {1, 4096}},
       {"vote", "cull_cell_mm", DM_REF(vote.cullCellMm), {0, 1e6}},
+      {"vote", "region_classes", DM_REF(vote.regionClasses)},
       {"cluster", "eps_mm", DM_REF(cluster.eps), {0, 1e5}},
       {"cluster", "min_pts", DM_REF(cluster.minPts), {1, 1000000}},
       {"cluster", "pca_radius_mm", DM_REF(cluster.pcaRadius), {0, 1e5}},

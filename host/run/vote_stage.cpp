@@ -6,6 +6,7 @@
 
 #include "progress.h"
 #include "stage_cache.h"
+#include "vote/region_classes.h"
 
 namespace dm::run {
 
@@ -83,6 +84,13 @@ VoteResult voteStage(const RunContext& ctx, const DatasetInput& in, const FrameS
                  r.stats.cellMm);
   }
   r.labels = vote::twoStage(r.votes, cfg.vote.tau1, cfg.vote.tau2, cfg.vote.minViews);
+  if (cfg.vote.regionClasses) {
+    // Three voxels: neighbours across a one-voxel gap, as the clustering takes them.
+    const auto rc = vote::regionClasses(cloud.cloud.points, r.votes, r.labels, 3.0 * cfg.densifyOptions.voxelMm,
+                                        cfg.vote.tau1, cfg.vote.tau2, cfg.vote.minViews);
+    spdlog::info("vote: area classes by region: {} regions, {} points given their region's class, {} undecided points "
+                 "recovered", rc.regions, rc.relabelled, rc.recovered);
+  }
   for (int c : r.labels.cls) r.defectPoints += c >= 0;
   spdlog::info("vote: {} of {} points are defect points", r.defectPoints, r.votes.size());
   return r;

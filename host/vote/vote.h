@@ -38,6 +38,7 @@ struct VoteOptions {
   double cullCellMm = 0;       // culling grid cell (mm); 0: about 1024 points per occupied cell
   std::uint32_t taskPoints = 512;  // points per kernel task (one work group's run)
   bool cull = true;            // false: every view tests every point (the unculled reference of the tests)
+  bool regionClasses = true;   // area classes decided per region (region_classes.h), not per point
   // Throws std::invalid_argument naming the option (config names) when a value is out of range.
   void check() const;
 };
