@@ -13,7 +13,7 @@ namespace dm::cluster {
 
 struct MinSize {
   double crackLengthMm = 30;  // along the crack's main axis
-  double areaMm2 = 500;       // about 2 x 2.5 cm
+  double areaMm2 = 200;       // about 14 x 14 mm
   void check() const;         // throws std::invalid_argument naming the option (config names)
 };
 
