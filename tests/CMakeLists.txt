@@ -24,6 +24,7 @@ add_executable(defectmap_tests
   host/scale/align_test.cpp
   kernels/project_vote_test.cpp
   host/vote/vote_test.cpp
+  host/eval/mistakes_test.cpp
   host/vote/region_classes_test.cpp
   host/vote/abutment_voting_test.cpp
   host/detect/masks_test.cpp
@@ -93,6 +94,17 @@ set_tests_properties(demo_las_reads PROPERTIES FIXTURES_REQUIRED demo)
 add_test(NAME demo_eval COMMAND $<TARGET_FILE:defectmap> eval --gt ${DEMO_DIR}/scene/gt.json --pred ${DEMO_DIR}/run/defects.json)
 set_tests_properties(demo_defects_schema demo_ifc_parses demo_eval PROPERTIES FIXTURES_REQUIRED demo)
 set_tests_properties(demo_eval PROPERTIES PASS_REGULAR_EXPRESSION "detection: 13 ground truth")
+# eval --json lists every false positive and every miss, each with a kind and a place.
+add_test(NAME demo_eval_mistakes COMMAND sh -c "$0 eval --gt $1/scene/gt.json --pred $1/run/defects.json --json | /usr/bin/python3 -c \"
+import json, sys
+j = json.load(sys.stdin)
+assert len(j['false_positives']) == j['predicted'] - j['true_positives'], j
+assert len(j['misses']) == j['ground_truth'] - j['true_positives'], j
+for e in j['false_positives'] + j['misses']:
+    assert e['kind'] and len(e['centroid_mm']) == 3, e
+print('mistakes listed:', len(j['false_positives']), len(j['misses']))
+\"" $<TARGET_FILE:defectmap> ${DEMO_DIR})
+set_tests_properties(demo_eval_mistakes PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "mistakes listed")
 # The demo's printed next step runs as printed (the program's full path before `cmake --install`, "defectmap"
 # once the installed one is on PATH).
 add_test(NAME demo_next_step COMMAND sh -c "line=$(grep '^evaluate: ' \"$0.stdout\") && eval \"\${line#evaluate: }\""

@@ -1,7 +1,8 @@
 // `defectmap eval`: predicted defects (defects.json and the points.ply beside it) against the synthetic
 // ground truth (gt.json): paper 000's detection protocol (a prediction matches a GT defect of its class when
 // at least 30 % of its points lie on it, each GT defect matched once) and the measurement errors of the
-// matched defects by class. A run on COLMAP poses is first aligned to the ground truth by its camera centres.
+// matched defects by class, then each false positive and each miss with where it is and what it is. A run on COLMAP poses is first aligned to the ground truth by its camera centres.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -77,7 +78,11 @@ json alignToTruth(const fs::path& runDir, const fs::path& gtSparse, report::Labe
   return {{"applied", true}, {"cameras", a.size()}, {"scale", std::cbrt(T.topLeftCorner<3, 3>().determinant())}, {"rms_mm", after}};
 }
 
-eval::DetectionScore scoreRun(const json& pred, const report::LabelledCloud& cloud, const eval::GroundTruth& gt, double tol) {
+struct Scored {
+  eval::DetectionScore score;
+  eval::Mistakes mistakes;
+};
+Scored scoreRun(const json& pred, const report::LabelledCloud& cloud, const eval::GroundTruth& gt, double tol) {
   std::map<int, std::size_t> indexOfId;
   std::vector<eval::PredictedInstance> instances;
   for (const auto& d : pred.at("defects")) {
@@ -89,7 +94,57 @@ eval::DetectionScore scoreRun(const json& pred, const report::LabelledCloud& clo
       instances[indexOfId[cloud.instance[i]]].points.push_back(static_cast<std::uint32_t>(i));
   std::vector<int> gtClass;
   for (const auto& d : gt.defects) gtClass.push_back(d.cls);
-  return eval::scoreDetections(instances, gtClass, [&](std::uint32_t p) { return gt.near(cloud.points[p].cast<double>(), tol); });
+  const auto near = [&](std::uint32_t p) { return gt.near(cloud.points[p].cast<double>(), tol); };
+  Scored r;
+  r.score = eval::scoreDetections(instances, gtClass, near);
+  r.mistakes = eval::explainMistakes(instances, gtClass, r.score, eval::overlaps(instances, near));
+  return r;
+}
+
+// Where a GT defect is: the mean of its outline (or polyline) on its surface, world mm.
+Eigen::Vector3d gtCentre(const eval::GroundTruth& gt, int g) {
+  const auto& d = gt.defects[g];
+  const auto& s = gt.scene.surfaces[d.surface];
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : d.points) c += s.point(p.x(), p.y());
+  return d.points.empty() ? c : c / static_cast<double>(d.points.size());
+}
+
+// The false positives and the misses, with where they are and what they are.
+json mistakesJson(const json& pred, const eval::GroundTruth& gt, const eval::Mistakes& m) {
+  json fps = json::array(), misses = json::array();
+  const auto& defs = pred.at("defects");
+  for (const auto& f : m.falsePositives) {
+    const auto& d = defs[f.instance];
+    json e = {{"id", d.at("id")}, {"class", d.value("class_name", std::string(kClassNames[d.at("class").get<int>()]))},
+              {"centroid_mm", d.value("centroid_mm", json::array())}, {"points", d.value("points", 0)}, {"kind", f.kind}};
+    if (f.gt >= 0) e["gt"] = f.gt, e["gt_class"] = kClassNames[gt.defects[f.gt].cls];
+    fps.push_back(e);
+  }
+  for (const auto& x : m.misses) {
+    const Eigen::Vector3d c = gtCentre(gt, x.gt);
+    json e = {{"gt", x.gt}, {"class", kClassNames[gt.defects[x.gt].cls]}, {"centroid_mm", {c.x(), c.y(), c.z()}}, {"kind", x.kind}};
+    if (x.instance >= 0) e["id"] = defs[x.instance].at("id"), e["pred_class"] = kClassNames[defs[x.instance].at("class").get<int>()];
+    misses.push_back(e);
+  }
+  return {{"false_positives", fps}, {"misses", misses}};
+}
+
+void printMistakes(const json& mj) {
+  auto where = [](const json& c) {
+    char b[96];
+    // Rounded, + 0.0: no "-0".
+    std::snprintf(b, sizeof b, "(%.0f, %.0f, %.0f) mm", std::round(c[0].get<double>()) + 0.0, std::round(c[1].get<double>()) + 0.0, std::round(c[2].get<double>()) + 0.0);
+    return std::string(b);
+  };
+  for (const auto& f : mj["false_positives"])
+    std::printf("false positive #%d %s at %s, %d points: %s%s\n", f["id"].get<int>(), f["class"].get<std::string>().c_str(),
+                where(f["centroid_mm"]).c_str(), f["points"].get<int>(), f["kind"].get<std::string>().c_str(),
+                f.contains("gt") ? (" (on GT " + std::to_string(f["gt"].get<int>()) + ", " + f["gt_class"].get<std::string>() + ")").c_str() : "");
+  for (const auto& x : mj["misses"])
+    std::printf("miss: GT %d %s at %s: %s%s\n", x["gt"].get<int>(), x["class"].get<std::string>().c_str(), where(x["centroid_mm"]).c_str(),
+                x["kind"].get<std::string>().c_str(),
+                x.contains("id") ? (" (#" + std::to_string(x["id"].get<int>()) + ", " + x["pred_class"].get<std::string>() + ")").c_str() : "");
 }
 
 // Measurement errors of the matched defects.
@@ -181,10 +236,17 @@ Handler addEval(CLI::App& app) {
     const json pred = readPrediction(*predPath);
     auto cloud = readRunCloud(pred, *predPath);
     const json alignment = alignToTruth(fs::path(*predPath).parent_path(), fs::path(*gtPath).parent_path() / "gt_sparse", cloud);
-    const auto score = scoreRun(pred, cloud, gt, *tol);
-    const Errors err = measurementErrors(pred, gt, score);
-    if (*asJson) std::printf("%s\n", figures(score, err, alignment).dump(1).c_str());
-    else printFigures(score, err, alignment);
+    const Scored scored = scoreRun(pred, cloud, gt, *tol);
+    const Errors err = measurementErrors(pred, gt, scored.score);
+    const json mistakes = mistakesJson(pred, gt, scored.mistakes);
+    if (*asJson) {
+      json out = figures(scored.score, err, alignment);
+      out.update(mistakes);
+      std::printf("%s\n", out.dump(1).c_str());
+    } else {
+      printFigures(scored.score, err, alignment);
+      printMistakes(mistakes);
+    }
     return 0;
   };
 }

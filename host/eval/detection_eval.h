@@ -5,6 +5,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace dm::eval {
@@ -28,5 +29,37 @@ struct PredictedInstance {
 // `onDefect(point, gtId)`: whether point lies on GT defect gtId; `gtOfPoint(point)`: candidate GT ids near it.
 DetectionScore scoreDetections(const std::vector<PredictedInstance>& predicted, const std::vector<int>& gtClass,
                                const std::function<std::vector<int>(std::uint32_t)>& gtNear, double minOverlap = 0.3);
+
+// The GT defects an instance's points lie on, whatever their class: (GT id, points on it), most first.
+struct Overlap {
+  int gt = 0, points = 0;
+};
+std::vector<std::vector<Overlap>> overlaps(const std::vector<PredictedInstance>& predicted,
+                                           const std::function<std::vector<int>(std::uint32_t)>& gtNear);
+
+// What went wrong where the protocol did not match. A false positive is a "fragment" (at least `minOverlap` of
+// its points on a defect of its class that another instance matched: a second piece or a duplicate), a "class
+// swap" (that much on a defect of another class), "beside" (some points on a defect of its class, too few), or,
+// on no defect at all, a "speck" (under `speckPoints` points) or a "false detection" (a stain, a joint, a tie
+// hole the detector took for a defect). A miss is "detected as another class" (an instance of another class has
+// at least `minOverlap` of its points on it), "in pieces or beside" (instances of its class touch it, none
+// enough) or "not detected".
+struct FalsePositive {
+  int instance = 0;
+  std::string kind;
+  int gt = -1;  // the defect it lies on, if any
+};
+struct Miss {
+  int gt = 0;
+  std::string kind;
+  int instance = -1;  // the instance that lies on it, if any
+};
+struct Mistakes {
+  std::vector<FalsePositive> falsePositives;
+  std::vector<Miss> misses;
+};
+Mistakes explainMistakes(const std::vector<PredictedInstance>& predicted, const std::vector<int>& gtClass,
+                         const DetectionScore& score, const std::vector<std::vector<Overlap>>& overlaps,
+                         double minOverlap = 0.3, int speckPoints = 30);
 
 }  // namespace dm::eval
