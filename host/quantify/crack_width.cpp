@@ -232,6 +232,20 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
   const Plane pl = planeOf(samples);
   const auto cells = cellsOf(samples, pl, -1);
   f.cells = static_cast<int>(cells.size());
+  {  // along the main direction: the cells of one 5 mm step (across a wide or curving crack) fused
+    std::map<double, std::pair<double, double>> step;  // i -> (sum w/var, sum 1/var)
+    for (const auto& c : cells) {
+      auto& [sw, si] = step[c.i];
+      sw += c.width / c.var, si += 1 / c.var;
+    }
+    for (const auto& [i, acc] : step)
+      f.along.push_back({(i - (1 << 20) + 0.5) * kCellMm, std::max(0.0, acc.first / acc.second), 1.96 / std::sqrt(acc.second)});
+  }
+  if (!f.along.empty()) {
+    const double first = f.along.front().atMm;
+    for (auto& a : f.along) a.atMm -= first;
+  }
+
   const double cRel = cSigma / c;
   const Summary s = summarise(cells, cRel, scaleRel);
   f.mean = s.mean;

@@ -55,6 +55,12 @@ struct FusedWidth {
   std::string contrastSource;  // "crack" (its own profiles), "scene" (the run's other cracks), "configured"
   int views = 0, cells = 0, profiles = 0;
   std::map<int, Measured> perView;  // frame -> the mean width that view alone gives
+  // The width along the crack: each 5 mm cell's fused width, by its position along the crack's main direction
+  // (mm from the first cell), with the cell's own 95 % half-width (the contrast's shared part left out).
+  struct Along {
+    double atMm = 0, widthMm = 0, uncertaintyMm = 0;
+  };
+  std::vector<Along> along;
 };
 
 FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& contrast,

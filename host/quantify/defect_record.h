@@ -2,6 +2,7 @@
 // measured (the median over the views it was measured in, each view's own figures kept) and its grades.
 #pragma once
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,6 +41,7 @@ struct WidthInfo {
   double blurPx = 0;
   bool blurMeasured = false;
   int views = 0, cells = 0, profiles = 0;
+  std::vector<std::array<double, 3>> along;  // (mm along the crack, width mm, its 95 % half-width mm) per cell
 };
 
 struct DefectRecord {

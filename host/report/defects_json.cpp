@@ -79,7 +79,8 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
                                   {"blur_measured", d.width->blurMeasured},
                                   {"views", d.width->views},
                                   {"cells", d.width->cells},
-                                  {"profiles", d.width->profiles}};
+                                  {"profiles", d.width->profiles},
+                                  {"width_along", d.width->along}};
     }
     e["grades"] = json::array();
     for (const auto& g : d.grades) {

@@ -1,6 +1,7 @@
 #include "html_report.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -129,6 +130,56 @@ std::string gradesText(const quantify::DefectRecord& d, const std::vector<quanti
   return out;
 }
 
+// A nice tick step for a span: 1, 2 or 5 times a power of ten, about a fifth of it.
+double tickStep(double span) {
+  const double p = std::pow(10.0, std::floor(std::log10(std::max(span, 1e-9) / 5)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (span / (m * p) <= 6) return m * p;
+  return 10 * p;
+}
+
+// The crack's width along it: each 5 mm cell's fused width with its 95 % band, the crack's mean dashed, and the
+// resolution limit shaded where the images cannot tell a width from nothing. Inline SVG, no script.
+std::string widthPlot(const quantify::DefectRecord& d) {
+  if (!d.width || d.width->along.size() < 2) return "";
+  const auto& a = d.width->along;
+  const double W = 560, H = 150, l = 44, r = 10, t = 10, b = 30;
+  const double xMax = std::max(a.back()[0], 1.0);
+  double yMax = d.resolutionLimitMm;
+  for (const auto& c : a) yMax = std::max(yMax, c[1] + c[2]);
+  yMax = std::max(yMax, 0.05) * 1.05;
+  auto X = [&](double v) { return l + v / xMax * (W - l - r); };
+  auto Y = [&](double v) { return H - b - v / yMax * (H - t - b); };
+  std::ostringstream o;
+  o << "<svg class=widthplot xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W
+    << " " << H << "\" font-family=\"sans-serif\" font-size=\"10\">";
+  if (d.resolutionLimitMm > 0)
+    o << "<rect class=limit x=\"" << l << "\" y=\"" << fmt(Y(d.resolutionLimitMm), 1) << "\" width=\"" << W - l - r << "\" height=\""
+      << fmt(Y(0) - Y(d.resolutionLimitMm), 1) << "\" fill=\"#eee\"><title>below the resolution limit, "
+      << fmt(d.resolutionLimitMm, 2) << " mm</title></rect>";
+  o << "<polygon class=band fill=\"#f4c7c3\" points=\"";
+  for (const auto& c : a) o << fmt(X(c[0]), 1) << "," << fmt(Y(c[1] + c[2]), 1) << " ";
+  for (auto it = a.rbegin(); it != a.rend(); ++it) o << fmt(X((*it)[0]), 1) << "," << fmt(Y(std::max(0.0, (*it)[1] - (*it)[2])), 1) << " ";
+  o << "\"/><polyline class=width fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.5\" points=\"";
+  for (const auto& c : a) o << fmt(X(c[0]), 1) << "," << fmt(Y(c[1]), 1) << " ";
+  o << "\"/>";
+  if (const auto* m = d.find("mean_width_mm"))
+    o << "<line class=mean x1=\"" << l << "\" x2=\"" << W - r << "\" y1=\"" << fmt(Y(m->value), 1) << "\" y2=\"" << fmt(Y(m->value), 1)
+      << "\" stroke=\"#333\" stroke-dasharray=\"4 3\"><title>mean " << fmt(m->value, 2) << " mm</title></line>";
+  // Axes with ticks.
+  o << "<g stroke=\"#333\"><line x1=\"" << l << "\" y1=\"" << Y(0) << "\" x2=\"" << W - r << "\" y2=\"" << Y(0) << "\"/><line x1=\"" << l
+    << "\" y1=\"" << t << "\" x2=\"" << l << "\" y2=\"" << Y(0) << "\"/></g>";
+  const double xs = tickStep(xMax), ys = tickStep(yMax);
+  for (double v = 0; v <= xMax + 1e-9; v += xs)
+    o << "<text x=\"" << fmt(X(v), 1) << "\" y=\"" << H - b + 12 << "\" text-anchor=\"middle\">" << fmt(v, xs < 1 ? 1 : 0) << "</text>";
+  for (double v = 0; v <= yMax + 1e-9; v += ys)
+    o << "<text x=\"" << l - 4 << "\" y=\"" << fmt(Y(v) + 3, 1) << "\" text-anchor=\"end\">" << fmt(v, ys < 0.1 ? 2 : 1) << "</text>";
+  o << "<text x=\"" << (l + W - r) / 2 << "\" y=\"" << H - 3 << "\" text-anchor=\"middle\">along the crack (mm)</text>"
+    << "<text x=\"10\" y=\"" << (t + H - b) / 2 << "\" text-anchor=\"middle\" transform=\"rotate(-90 10 " << (t + H - b) / 2
+    << ")\">width (mm)</text></svg>";
+  return o.str();
+}
+
 // One defect: its crop, what was measured with the intervals, how it was voted and where it was seen, its grades.
 void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const HtmlInput& in) {
   h << "<div class=defect id=\"d" << d.id << "\"><b>#" << d.id << " " << kClasses[d.cls].label << "</b>";
@@ -138,7 +189,7 @@ void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const Ht
   const auto it = in.crops.find(d.id);
   if (it != in.crops.end())
     h << "<img alt=\"defect " << d.id << "\" src=\"data:image/jpeg;base64," << detect::base64Encode(it->second) << "\">";
-  h << "<table>";
+  h << widthPlot(d) << "<table>";
   auto row = [&](const std::string& k, const std::string& v) {
     if (!v.empty()) h << "<tr><th class=l>" << k << "</th><td class=l>" << v << "</td></tr>";
   };

@@ -43,6 +43,7 @@ void applyWidth(quantify::DefectRecord& r, const quantify::FusedWidth& w, const 
   info.blurPx = cal ? cal->blurPx : 0;
   info.blurMeasured = cal && cal->blurMeasured;
   info.views = w.views, info.cells = w.cells, info.profiles = w.profiles;
+  for (const auto& a : w.along) info.along.push_back({a.atMm, a.widthMm, a.uncertaintyMm});
   r.width = info;
 }
 

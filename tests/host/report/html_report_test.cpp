@@ -3,6 +3,8 @@
 
 #include <catch2/catch_test_macros.hpp>
 
+#include <algorithm>
+
 using namespace dm;
 
 TEST_CASE("the report's header says what, who, when and how", "[report][html]") {
@@ -69,4 +71,30 @@ TEST_CASE("the report inlines the map's SVG with its pan and zoom", "[report][ht
   CHECK(html.find("<svg xmlns", map) != std::string::npos);
   CHECK(html.find("<script>") > html.find("</svg>"));
   CHECK(html.find("addEventListener('wheel'") != std::string::npos);
+}
+
+TEST_CASE("a crack's card plots its width along it, with its band, its mean and the resolution limit", "[report][html]") {
+  std::vector<quantify::DefectRecord> defects(1);
+  auto& d = defects[0];
+  d.id = 3, d.cls = 0;
+  d.values = {{"mean_width_mm", 0.42, 0.1, "mm"}};
+  d.resolutionLimitMm = 0.2;
+  d.width = quantify::WidthInfo{};
+  for (int k = 0; k < 12; ++k) d.width->along.push_back({5.0 * k, 0.3 + 0.02 * k, 0.05});
+  report::HtmlInput in;
+  in.title = "t";
+  in.defects = &defects;
+  const std::string html = report::htmlReport(in);
+  const auto card = html.find("<div class=defect id=\"d3\">");
+  REQUIRE(card != std::string::npos);
+  const auto plot = html.find("<svg class=widthplot", card);
+  REQUIRE(plot != std::string::npos);
+  const auto line = html.find("<polyline class=width", plot), end = html.find("\"/>", line);
+  REQUIRE(line != std::string::npos);
+  const std::string pts = html.substr(line, end - line);
+  CHECK(std::count(pts.begin(), pts.end(), ',') == 12);  // one vertex per 5 mm step
+  CHECK(html.find("<rect class=limit", plot) < html.find("</svg>", plot));
+  CHECK(html.find("<title>mean 0.42 mm</title>", plot) < html.find("</svg>", plot));
+  CHECK(html.find(">55</text>", plot) == std::string::npos);  // the x axis ends at the last step, 55 mm, ticks every 10
+  CHECK(html.find(">50</text>", plot) < html.find("</svg>", plot));
 }
