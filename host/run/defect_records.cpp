@@ -10,7 +10,8 @@ namespace dm::run {
 
 namespace {
 
-// Lengths from the points beside the images' (and instead of them when every view cuts the crack).
+// Lengths from the points beside the images' (and instead of them when every view cuts the crack, or when the
+// points find it longer than any view does).
 void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts, double voxelMm, bool wholeInAView) {
   const auto pl = quantify::crackLengthFromPoints(pts.points, voxelMm);
   const double u = 2 * std::hypot(0.02 * pl.length, 2 * voxelMm);
@@ -18,7 +19,11 @@ void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts
   r.values.push_back({"length_points_mm", pl.length, u, "mm"});
   r.values.push_back({"end_to_end_points_mm", pl.endToEnd, ue, "mm"});
   r.lengthSource = "image";
-  if (wholeInAView) return;
+  // The images' length stands when a view sees the crack whole and its points do not say it is longer: a view
+  // whose mask holds only a piece of it (the detector missed the rest there, or saw it too obliquely) is not cut
+  // by the image border and yet not whole; the points gather every view's pieces.
+  const auto* image = r.find("length_mm");
+  if (wholeInAView && image && !(pl.length > image->value + std::hypot(image->uncertainty, u))) return;
   // Widths still come from the images; the lengths from the points.
   r.lengthSource = "points";
   for (auto& v : r.values) {
@@ -67,7 +72,8 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
   r.meanVc = vc / ci.points.size();
   for (const auto& h : views)
     if (const auto it = measured.find(h.frame); it != measured.end()) r.views.push_back(it->second);
-  // Lengths from the views that see a crack whole; when every view cuts it, from its 3D points.
+  // Lengths from the views that see a crack whole; when every view cuts it, or its points find it longer, from its
+  // 3D points.
   std::vector<quantify::MeasuredView> whole;
   for (const auto& v : r.views)
     if (!v.truncated) whole.push_back(v);
