@@ -37,8 +37,9 @@ if installed mesa-vulkan-drivers; then
   if dpkg --compare-versions "$v" lt 24; then missing_bp+=(mesa-vulkan-drivers); fi
 fi
 
-# The tests' independent readers from the npm registry, each pinned by its folder's package-lock.json (into its
-# node_modules/): web-ifc for defects.ifc, loaders.gl's LAS loader for points.las.
+# From the npm registry, each pinned by its folder's package-lock.json (into its node_modules/): the tests'
+# independent readers (web-ifc for defects.ifc, loaders.gl's LAS loader for points.las) and three.js for the
+# report's 3D view.
 npm_setup() {
   local root
   root="$(cd "$(dirname "$0")" && pwd)/tests/support"
@@ -49,6 +50,13 @@ npm_setup() {
   if [ ! -f "$root/las_check/node_modules/@loaders.gl/las/package.json" ]; then
     echo "setup: installing @loaders.gl/las (npm) for the LAS tests"
     (cd "$root/las_check" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+  # three.js for the report's 3D view, built into the program (host/CMakeLists.txt): before the build.
+  local viewer
+  viewer="$(cd "$(dirname "$0")" && pwd)/host/report/viewer"
+  if [ ! -f "$viewer/node_modules/three/package.json" ]; then
+    echo "setup: installing three.js (npm) for the report's 3D view"
+    (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error)
   fi
 }
 

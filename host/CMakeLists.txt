@@ -82,7 +82,20 @@ target_include_directories(defectmap_host PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/defectmap>)
 # Installed as defectmap::defectmap: the whole orchestrator (datasets, the pipeline, quantification, reports).
 set_target_properties(defectmap_host PROPERTIES EXPORT_NAME defectmap)
-install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/defectmap FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE)
+install(DIRECTORY ./ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/defectmap FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE
+        PATTERN "node_modules" EXCLUDE)
+# three.js for the report's 3D view, from npm (setup.sh; pinned by report/viewer/package-lock.json), assembled into
+# the library with .incbin; without it the report has no 3D view and says so.
+set(DM_THREE_JS ${CMAKE_CURRENT_SOURCE_DIR}/report/viewer/node_modules/three/build/three.min.js)
+if(EXISTS ${DM_THREE_JS})
+  configure_file(report/three_js_embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/three_js_embed.cpp @ONLY)
+  set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/generated/three_js_embed.cpp PROPERTIES OBJECT_DEPENDS ${DM_THREE_JS})
+  target_sources(defectmap_host PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/three_js_embed.cpp)
+  message(STATUS "report: three.js found, the report has a 3D view")
+else()
+  target_sources(defectmap_host PRIVATE report/three_js_absent.cpp)
+  message(STATUS "report: three.js not found (run setup.sh): the report will have no 3D view")
+endif()
 target_link_libraries(defectmap_host PUBLIC defectmap_engine defectmap_ref Eigen3::Eigen opencv_core opencv_imgproc opencv_imgcodecs opencv_ximgproc nlohmann_json::nlohmann_json yaml-cpp
   spdlog::spdlog Threads::Threads OpenMP::OpenMP_CXX lz4 xxhash)
 

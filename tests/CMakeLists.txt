@@ -94,6 +94,12 @@ set_tests_properties(demo_las_reads PROPERTIES FIXTURES_REQUIRED demo)
 add_test(NAME demo_eval COMMAND $<TARGET_FILE:defectmap> eval --gt ${DEMO_DIR}/scene/gt.json --pred ${DEMO_DIR}/run/defects.json)
 set_tests_properties(demo_defects_schema demo_ifc_parses demo_eval PROPERTIES FIXTURES_REQUIRED demo)
 set_tests_properties(demo_eval PROPERTIES PASS_REGULAR_EXPRESSION "detection: 13 ground truth")
+# The report's 3D view, run headless in Node with the three.js it inlines (tests/support/report_check): decodes its
+# points, draws, turns on a drag, and a click on a defect goes to its card.
+if(EXISTS ${PROJECT_SOURCE_DIR}/host/report/viewer/node_modules/three/build/three.min.js)
+  add_test(NAME demo_report_3d COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/support/report_check/viewer_check.mjs ${DEMO_DIR}/run/report.html)
+  set_tests_properties(demo_report_3d PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "viewer ok")
+endif()
 # eval --json lists every false positive and every miss, each with a kind and a place.
 add_test(NAME demo_eval_mistakes COMMAND sh -c "$0 eval --gt $1/scene/gt.json --pred $1/run/defects.json --json | /usr/bin/python3 -c \"
 import json, sys

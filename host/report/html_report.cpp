@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "detect/annotations.h"
+#include "report/three_js.h"
 #include "core/classes.h"
 
 namespace dm::report {
@@ -51,12 +52,13 @@ constexpr const char* kStyle =
     ".defect img{max-width:570px;border:1px solid #999;display:block;margin:4px 0}.defect table{margin:4px 0;font-size:12px}"
     ".sw{display:inline-block;width:12px;height:12px;margin-right:4px}img.map{max-width:100%;border:1px solid #999}"
     "#map{position:relative;border:1px solid #999;overflow:hidden;background:white}"
+    "#view3d{display:block;width:100%;height:70vh;border:1px solid #999;cursor:grab;touch-action:none}"
     "#map svg{display:block;width:100%;height:auto;max-height:75vh;cursor:grab;touch-action:none}"
     "#map svg g.defect{cursor:pointer}#map svg g.defect:hover path{stroke:#000;stroke-width:3}"
     ".mapctl{position:absolute;top:6px;right:6px}.mapctl button{font-size:16px;width:2em;margin-left:2px}"
     ".note{color:#555;font-size:12px}.bl{color:#b35900}"
     "@media print{@page{size:A4 landscape;margin:12mm}body{margin:0;font-size:11px}.mapctl,.noprint{display:none}"
-    "#map svg{max-height:none}.defect{break-inside:avoid;page-break-inside:avoid;width:48%}"
+    "#map svg{max-height:none}#view3d{height:120mm}.defect{break-inside:avoid;page-break-inside:avoid;width:48%}"
     ".defect img{max-width:100%}h2{break-after:avoid;page-break-after:avoid}tr{break-inside:avoid}"
     "a{color:inherit;text-decoration:none}}";
 
@@ -80,6 +82,72 @@ svg.querySelectorAll('g.defect').forEach(function(g){g.addEventListener('click',
 var t=document.getElementById('d'+g.dataset.id);if(t)t.scrollIntoView({behavior:'smooth'});});});
 })();
 )JS";
+
+// The 3D view: the labelled cloud as three.js points; drag to turn about the cloud's centre, wheel to come
+// closer, click a defect point to go to its card. Its data are base64 in a JSON block beside it.
+constexpr const char* kViewerScript = R"JS(
+(function(){var cv=document.getElementById('view3d');if(!cv||!window.THREE)return;
+var D=JSON.parse(document.getElementById('cloud3d').textContent);
+function buf(s){var b=atob(s),u=new Uint8Array(b.length);for(var i=0;i<b.length;i++)u[i]=b.charCodeAt(i);return u.buffer;}
+var pos=new Float32Array(buf(D.xyz)),col=new Uint8Array(buf(D.rgb)),inst=new Int16Array(buf(D.instance));
+var g=new THREE.BufferGeometry();g.setAttribute('position',new THREE.BufferAttribute(pos,3));
+g.setAttribute('color',new THREE.BufferAttribute(col,3,true));g.computeBoundingSphere();
+var bs=g.boundingSphere,scene=new THREE.Scene();scene.background=new THREE.Color(0xffffff);
+var pts=new THREE.Points(g,new THREE.PointsMaterial({size:D.point*1.5,vertexColors:true,sizeAttenuation:true}));scene.add(pts);
+var cam=new THREE.PerspectiveCamera(45,cv.clientWidth/cv.clientHeight,bs.radius/200,bs.radius*50);
+var up=new THREE.Vector3().fromArray(D.up).normalize();cam.up.copy(up);
+var eye=new THREE.Vector3().fromArray(D.eye),dir=eye.clone().sub(bs.center);if(dir.lengthSq()<1e-6)dir.set(0,0,-1);
+dir.normalize();var dist=bs.radius*2.0,target=bs.center.clone();
+function place(){cam.position.copy(target).addScaledVector(dir,dist);cam.lookAt(target);}
+var r=new THREE.WebGLRenderer({canvas:cv,antialias:true,preserveDrawingBuffer:true});r.setPixelRatio(window.devicePixelRatio||1);
+function size(){var w=cv.clientWidth,h=cv.clientHeight;r.setSize(w,h,false);cam.aspect=w/h;cam.updateProjectionMatrix();}
+function draw(){place();r.render(scene,cam);}
+size();draw();window.addEventListener('resize',function(){size();draw();});
+var drag=null;cv.addEventListener('pointerdown',function(e){drag={x:e.clientX,y:e.clientY,moved:false};});
+window.addEventListener('pointermove',function(e){if(!drag)return;var dx=e.clientX-drag.x,dy=e.clientY-drag.y;
+if(Math.abs(dx)+Math.abs(dy)>2)drag.moved=true;drag.x=e.clientX;drag.y=e.clientY;
+dir.applyAxisAngle(up,-dx*0.006);var right=new THREE.Vector3().crossVectors(up,dir).normalize();
+var d2=dir.clone().applyAxisAngle(right,dy*0.006);if(Math.abs(d2.dot(up))<0.98)dir.copy(d2);draw();});
+window.addEventListener('pointerup',function(e){if(drag&&!drag.moved)pick(e);drag=null;});
+cv.addEventListener('wheel',function(e){e.preventDefault();dist*=e.deltaY<0?0.85:1/0.85;
+dist=Math.min(Math.max(dist,bs.radius/50),bs.radius*10);draw();},{passive:false});
+var ray=new THREE.Raycaster();ray.params.Points.threshold=D.point*2;var info=document.getElementById('view3dinfo');
+function pick(e){var b=cv.getBoundingClientRect();
+ray.setFromCamera(new THREE.Vector2((e.clientX-b.left)/b.width*2-1,-(e.clientY-b.top)/b.height*2+1),cam);
+var hit=ray.intersectObject(pts).find(function(h){return inst[h.index]>=0;});
+if(!hit){info.textContent='no defect there';return;}var id=inst[hit.index],card=document.getElementById('d'+id);
+info.textContent='defect #'+id+(card?': '+card.querySelector('b').textContent:'');if(card)card.scrollIntoView({behavior:'smooth'});}
+})();
+)JS";
+
+// The cloud's arrays as base64 in a JSON block (read by kViewerScript).
+std::string cloudJson(const ReportCloud& c) {
+  auto b64 = [](const void* p, std::size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    return detect::base64Encode(std::vector<unsigned char>(b, b + n));
+  };
+  std::ostringstream o;
+  o << "{\"count\":" << c.instance.size() << ",\"point\":" << c.pointMm << ",\"up\":[" << c.up[0] << "," << c.up[1] << ","
+    << c.up[2] << "],\"eye\":[" << c.eye[0] << "," << c.eye[1] << "," << c.eye[2] << "],\"xyz\":\""
+    << b64(c.xyz.data(), c.xyz.size() * sizeof(float)) << "\",\"rgb\":\"" << b64(c.rgb.data(), c.rgb.size())
+    << "\",\"instance\":\"" << b64(c.instance.data(), c.instance.size() * sizeof(std::int16_t)) << "\"}";
+  return o.str();
+}
+
+void view3d(std::ostringstream& h, const ReportCloud& c) {
+  if (c.instance.empty()) return;
+  h << "<h2>3D view</h2>\n";
+  const std::string_view three = threeJs();
+  if (three.empty()) {
+    h << "<p class=note>The 3D view was not built into this defectmap (three.js was not found at build time: run "
+         "setup.sh); points.ply and points.las hold the labelled cloud.</p>\n";
+    return;
+  }
+  h << "<p class=\"note noprint\">" << c.instance.size() << " points (every defect point, and an even share of the "
+    << "rest), defects in their class colours. Drag to turn, wheel to come closer, click a defect to go to its card. "
+    << "<span id=view3dinfo></span></p>\n<canvas id=view3d></canvas>\n<script type=\"application/json\" id=cloud3d>"
+    << cloudJson(c) << "</script>\n<script>" << three << "\n</script>\n<script>" << kViewerScript << "</script>\n";
+}
 
 // The map's SVG as it goes inline: without an XML declaration.
 std::string inlineSvg(std::string svg) {
@@ -260,6 +328,7 @@ std::string htmlReport(const HtmlInput& in) {
       << inlineSvg(in.mapSvg) << "\n</div>\n";
   else if (!in.mapPng.empty())
     h << "<h2>Inspection map</h2>\n<img class=map alt=\"inspection map\" src=\"data:image/png;base64," << detect::base64Encode(in.mapPng) << "\">\n";
+  view3d(h, in.cloud);
   h << "<h2>Defects</h2>\n<table><tr><th>id</th><th class=l>class</th><th>points</th><th>centroid (mm)</th>"
     << "<th>length (mm)</th><th>mean width (mm)</th><th>max width (mm)</th><th>area (mm&sup2;)</th><th class=l>grades</th><th class=l>image</th></tr>\n";
   for (const auto& d : defects) {

@@ -4,6 +4,8 @@
 // defects, and per defect a card: a crop of its representative image with its outline and a scale bar, its
 // measurements with their 95 % intervals, its votes and its grades. A print stylesheet lays it out on A4.
 #pragma once
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -23,6 +25,16 @@ struct ReportHeader {
   std::string generated;  // when the report was written (UTC)
 };
 
+// The labelled cloud for the report's 3D view, already thinned (every defect point first, then an even share of
+// the rest): positions (mm, world), colours, and the defect id of each point (-1: none).
+struct ReportCloud {
+  std::vector<float> xyz;
+  std::vector<std::uint8_t> rgb;
+  std::vector<std::int16_t> instance;
+  float pointMm = 2.5f;  // the points' spacing
+  std::array<float, 3> up{0, -1, 0}, eye{0, 0, -1000};  // the world's up and where the cameras were (mean centre)
+};
+
 struct HtmlInput {
   std::string title;
   std::string scene;
@@ -31,6 +43,7 @@ struct HtmlInput {
   std::map<int, std::vector<unsigned char>> crops;  // defect id -> JPEG bytes
   std::vector<unsigned char> mapPng;   // shown when there is no SVG
   std::string mapSvg;                  // inspection_map.svg's text: inline, with pan and zoom
+  ReportCloud cloud;                   // the 3D view (when three.js is built in and the cloud is not empty)
   std::vector<quantify::GradeTable> standards;
   std::vector<std::pair<std::string, std::string>> facts;  // run facts shown at the top (label, value)
 };

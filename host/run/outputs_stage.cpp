@@ -71,8 +71,44 @@ report::IfcBodies ifcBodies(const Cloud& cloud, const cluster::ClusterResult& cl
   return b;
 }
 
+// The cloud for the report's 3D view: every defect point (thinned evenly only past the budget), then an even
+// share of the rest up to kViewPoints; defect points in their class colour.
+constexpr std::size_t kViewPoints = 250000;
+report::ReportCloud reportCloud(const RunContext& ctx, const Reconstruction& recon, const Cloud& cloud,
+                                const VoteResult& votes, const cluster::ClusterResult& clusters) {
+  report::ReportCloud rc;
+  const auto& pts = cloud.cloud.points;
+  std::vector<std::size_t> defect, other;
+  for (std::size_t i = 0; i < pts.size(); ++i) (clusters.instanceOf[i] >= 0 && clusters.instanceOf[i] < 32767 ? defect : other).push_back(i);
+  auto take = [&](const std::vector<std::size_t>& from, std::size_t budget) {
+    const std::size_t n = std::min(from.size(), budget);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = from[k * from.size() / n];
+      rc.xyz.insert(rc.xyz.end(), {pts[i].x(), pts[i].y(), pts[i].z()});
+      const int inst = clusters.instanceOf[i] >= 0 && clusters.instanceOf[i] < 32767 ? clusters.instanceOf[i] : -1;
+      const int cls = inst >= 0 ? votes.labels.cls[i] : -1;
+      const auto c = cls >= 0 ? classColour(cls) : cloud.cloud.rgb[i];
+      rc.rgb.insert(rc.rgb.end(), {c[0], c[1], c[2]});
+      rc.instance.push_back(static_cast<std::int16_t>(inst));
+    }
+  };
+  take(defect, kViewPoints);
+  take(other, kViewPoints - std::min(kViewPoints, rc.instance.size()));
+  rc.pointMm = static_cast<float>(ctx.config.densifyOptions.voxelMm);
+  Eigen::Vector3d up = Eigen::Vector3d::Zero(), eye = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (int i : recon.used()) up += -(recon.poses[i]->R.transpose() * Eigen::Vector3d::UnitY()), eye += recon.poses[i]->center(), ++n;
+  if (n > 0 && up.norm() > 0) {
+    up.normalize(), eye /= n;
+    rc.up = {float(up.x()), float(up.y()), float(up.z())};
+    rc.eye = {float(eye.x()), float(eye.y()), float(eye.z())};
+  }
+  return rc;
+}
+
 void writeHtml(const RunContext& ctx, const DatasetInput& in, const Reconstruction& recon, const Cloud& cloud,
-               const VoteResult& votes, Quantified& q, const OutputFacts& facts, const std::string& name) {
+               const VoteResult& votes, const cluster::ClusterResult& clusters, Quantified& q, const OutputFacts& facts,
+               const std::string& name) {
   const io::Dataset& ds = in.dataset;
   report::HtmlInput hi;
   const io::InspectionInfo& info = ds.inspection;
@@ -99,6 +135,7 @@ void writeHtml(const RunContext& ctx, const DatasetInput& in, const Reconstructi
   hi.mapPng.assign(std::istreambuf_iterator<char>(png), std::istreambuf_iterator<char>());
   std::ifstream svg(ctx.config.out / "inspection_map.svg", std::ios::binary);
   hi.mapSvg.assign(std::istreambuf_iterator<char>(svg), std::istreambuf_iterator<char>());
+  hi.cloud = reportCloud(ctx, recon, cloud, votes, clusters);
   hi.standards = q.tables;
   hi.facts = {{"frames used", std::to_string(facts.framesUsed) + " of " + std::to_string(ds.frames.size())},
               {"poses", recon.source},
@@ -128,7 +165,7 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
   throwIfInterrupted();
   writeSparse(cfg.out / "sparse", ds, recon);
   throwIfInterrupted();
-  if (cfg.html) writeHtml(ctx, in, recon, cloud, votes, q, facts, name);
+  if (cfg.html) writeHtml(ctx, in, recon, cloud, votes, clusters, q, facts, name);
 }
 
 }  // namespace dm::run

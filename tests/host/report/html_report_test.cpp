@@ -1,5 +1,6 @@
 // The report's header: what was inspected, by whom, when and how, escaped; empty lines left out.
 #include "report/html_report.h"
+#include "report/three_js.h"
 
 #include <catch2/catch_test_macros.hpp>
 
@@ -97,4 +98,28 @@ TEST_CASE("a crack's card plots its width along it, with its band, its mean and 
   CHECK(html.find("<title>mean 0.42 mm</title>", plot) < html.find("</svg>", plot));
   CHECK(html.find(">55</text>", plot) == std::string::npos);  // the x axis ends at the last step, 55 mm, ticks every 10
   CHECK(html.find(">50</text>", plot) < html.find("</svg>", plot));
+}
+
+TEST_CASE("the report carries its 3D view's points inline, or says it was not built in", "[report][html]") {
+  const std::vector<quantify::DefectRecord> none;
+  report::HtmlInput in;
+  in.title = "t";
+  in.defects = &none;
+  for (int k = 0; k < 7; ++k) {
+    in.cloud.xyz.insert(in.cloud.xyz.end(), {float(k), 0.f, 1000.f});
+    in.cloud.rgb.insert(in.cloud.rgb.end(), {10, 20, 30});
+    in.cloud.instance.push_back(static_cast<std::int16_t>(k < 3 ? 0 : -1));
+  }
+  const std::string html = report::htmlReport(in);
+  REQUIRE(html.find("<h2>3D view</h2>") != std::string::npos);
+  if (report::threeJs().empty()) {
+    CHECK(html.find("The 3D view was not built into this defectmap") != std::string::npos);
+  } else {
+    CHECK(html.find("<canvas id=view3d>") != std::string::npos);
+    CHECK(html.find("{\"count\":7,") != std::string::npos);
+    CHECK(html.find("Three.js Authors") != std::string::npos);  // its licence travels with it
+  }
+  report::HtmlInput empty = in;
+  empty.cloud = {};
+  CHECK(report::htmlReport(empty).find("<h2>3D view</h2>") == std::string::npos);
 }
