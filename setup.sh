@@ -19,6 +19,7 @@ BASE=(
   python3-jsonschema  # the tests validate defects.json against its schema
   pybind11-dev python3-pybind11 python3-dev python3-numpy  # the Python module (host/python)
   python3-pytest  # its tests
+  chromium  # the report's tests in a headless browser (tests/support/report_check/browser_check.sh)
 )
 # Node runs web-ifc, the IFC parser the tests check defects.ifc with; Debian's unless a node is already there.
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then BASE+=(nodejs npm); fi

@@ -100,6 +100,15 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/host/report/viewer/node_modules/three/build/thre
   add_test(NAME demo_report_3d COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/support/report_check/viewer_check.mjs ${DEMO_DIR}/run/report.html)
   set_tests_properties(demo_report_3d PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "viewer ok")
 endif()
+# The report in headless Chromium: no console error, the map's labels clear of one another (DOM boxes), the 3D
+# view's WebGL canvas drawn (SwiftShader); its screenshot is left in the build folder (report-check/report.png).
+find_program(CHROMIUM chromium)
+if(CHROMIUM)
+  add_test(NAME demo_report_browser COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/support/report_check/browser_check.sh
+           ${DEMO_DIR}/run/report.html ${CMAKE_BINARY_DIR}/report-check)
+  set_tests_properties(demo_report_browser PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "report ok in chromium"
+                       TIMEOUT 300)
+endif()
 # eval --json lists every false positive and every miss, each with a kind and a place.
 add_test(NAME demo_eval_mistakes COMMAND sh -c "$0 eval --gt $1/scene/gt.json --pred $1/run/defects.json --json | /usr/bin/python3 -c \"
 import json, sys

@@ -52,7 +52,7 @@ constexpr const char* kStyle =
     ".defect img{max-width:570px;border:1px solid #999;display:block;margin:4px 0}.defect table{margin:4px 0;font-size:12px}"
     ".sw{display:inline-block;width:12px;height:12px;margin-right:4px}img.map{max-width:100%;border:1px solid #999}"
     "#map{position:relative;border:1px solid #999;overflow:hidden;background:white}"
-    "#view3d{display:block;width:100%;height:70vh;border:1px solid #999;cursor:grab;touch-action:none}"
+    "#view3d{display:block;width:100%;height:600px;border:1px solid #999;cursor:grab;touch-action:none}"
     "#map svg{display:block;width:100%;height:auto;max-height:75vh;cursor:grab;touch-action:none}"
     "#map svg g.defect{cursor:pointer}#map svg g.defect:hover path{stroke:#000;stroke-width:3}"
     ".mapctl{position:absolute;top:6px;right:6px}.mapctl button{font-size:16px;width:2em;margin-left:2px}"
@@ -93,11 +93,11 @@ var pos=new Float32Array(buf(D.xyz)),col=new Uint8Array(buf(D.rgb)),inst=new Int
 var g=new THREE.BufferGeometry();g.setAttribute('position',new THREE.BufferAttribute(pos,3));
 g.setAttribute('color',new THREE.BufferAttribute(col,3,true));g.computeBoundingSphere();
 var bs=g.boundingSphere,scene=new THREE.Scene();scene.background=new THREE.Color(0xffffff);
-var pts=new THREE.Points(g,new THREE.PointsMaterial({size:D.point*1.5,vertexColors:true,sizeAttenuation:true}));scene.add(pts);
+var pts=new THREE.Points(g,new THREE.PointsMaterial({size:2,vertexColors:true,sizeAttenuation:false}));scene.add(pts);
 var cam=new THREE.PerspectiveCamera(45,cv.clientWidth/cv.clientHeight,bs.radius/200,bs.radius*50);
 var up=new THREE.Vector3().fromArray(D.up).normalize();cam.up.copy(up);
-var eye=new THREE.Vector3().fromArray(D.eye),dir=eye.clone().sub(bs.center);if(dir.lengthSq()<1e-6)dir.set(0,0,-1);
-dir.normalize();var dist=bs.radius*2.0,target=bs.center.clone();
+var target=new THREE.Vector3().fromArray(D.centre),eye=new THREE.Vector3().fromArray(D.eye),dir=eye.clone().sub(target);
+if(dir.lengthSq()<1e-6)dir.set(0,0,-1);dir.normalize();var dist=D.radius/Math.tan(22.5*Math.PI/180)*1.1;
 function place(){cam.position.copy(target).addScaledVector(dir,dist);cam.lookAt(target);}
 var r=new THREE.WebGLRenderer({canvas:cv,antialias:true,preserveDrawingBuffer:true});r.setPixelRatio(window.devicePixelRatio||1);
 function size(){var w=cv.clientWidth,h=cv.clientHeight;r.setSize(w,h,false);cam.aspect=w/h;cam.updateProjectionMatrix();}
@@ -128,7 +128,8 @@ std::string cloudJson(const ReportCloud& c) {
   };
   std::ostringstream o;
   o << "{\"count\":" << c.instance.size() << ",\"point\":" << c.pointMm << ",\"up\":[" << c.up[0] << "," << c.up[1] << ","
-    << c.up[2] << "],\"eye\":[" << c.eye[0] << "," << c.eye[1] << "," << c.eye[2] << "],\"xyz\":\""
+    << c.up[2] << "],\"eye\":[" << c.eye[0] << "," << c.eye[1] << "," << c.eye[2] << "],\"centre\":[" << c.centre[0] << ","
+    << c.centre[1] << "," << c.centre[2] << "],\"radius\":" << c.radius << ",\"xyz\":\""
     << b64(c.xyz.data(), c.xyz.size() * sizeof(float)) << "\",\"rgb\":\"" << b64(c.rgb.data(), c.rgb.size())
     << "\",\"instance\":\"" << b64(c.instance.data(), c.instance.size() * sizeof(std::int16_t)) << "\"}";
   return o.str();

@@ -33,6 +33,8 @@ struct ReportCloud {
   std::vector<std::int16_t> instance;
   float pointMm = 2.5f;  // the points' spacing
   std::array<float, 3> up{0, -1, 0}, eye{0, 0, -1000};  // the world's up and where the cameras were (mean centre)
+  std::array<float, 3> centre{0, 0, 0};  // what the view looks at first: the middle of the points' 5-95 % box
+  float radius = 1000;                   // and half that box's diagonal (mm)
 };
 
 struct HtmlInput {

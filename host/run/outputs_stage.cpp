@@ -95,6 +95,21 @@ report::ReportCloud reportCloud(const RunContext& ctx, const Reconstruction& rec
   take(defect, kViewPoints);
   take(other, kViewPoints - std::min(kViewPoints, rc.instance.size()));
   rc.pointMm = static_cast<float>(ctx.config.densifyOptions.voxelMm);
+  if (!rc.instance.empty()) {  // the points' 5-95 % box per axis: far stray points do not set the first view
+    std::array<float, 3> lo{}, hi{};
+    for (int a = 0; a < 3; ++a) {
+      std::vector<float> v;
+      for (std::size_t k = a; k < rc.xyz.size(); k += 3) v.push_back(rc.xyz[k]);
+      auto at = [&](double q) {
+        auto it = v.begin() + static_cast<std::ptrdiff_t>(q * (v.size() - 1));
+        std::nth_element(v.begin(), it, v.end());
+        return *it;
+      };
+      lo[a] = at(0.05), hi[a] = at(0.95);
+      rc.centre[a] = 0.5f * (lo[a] + hi[a]);
+    }
+    rc.radius = std::max(100.0f, 0.5f * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]));
+  }
   Eigen::Vector3d up = Eigen::Vector3d::Zero(), eye = Eigen::Vector3d::Zero();
   int n = 0;
   for (int i : recon.used()) up += -(recon.poses[i]->R.transpose() * Eigen::Vector3d::UnitY()), eye += recon.poses[i]->center(), ++n;
