@@ -22,9 +22,11 @@ double roundBar(double spanMm) {
 
 // The representative image: a crop around the region, enlarged to a readable size (the longer side about 560
 // px, at most 4x), the region's outline, and a scale bar at the view's footprint there (`mmPerPx`: surface mm
-// per image pixel at the defect; no bar when unknown). No figure is burned in: the report's captions give the
-// fused figures, which a single view's would contradict.
-std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& region, int cls, double mmPerPx) {
+// per image pixel at the defect; no bar when unknown), and for a crack the centre line its profiles were measured
+// on (`centreLine`, image px: one dot per profile). No figure is burned in: the report's captions give the fused
+// figures, which a single view's would contradict.
+std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& region, int cls, double mmPerPx,
+                                const std::vector<cv::Point2d>& centreLine) {
   const int pad = 40;
   cv::Rect box = region.box;
   box.x -= pad, box.y -= pad, box.width += 2 * pad, box.height += 2 * pad;
@@ -38,6 +40,10 @@ std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& regi
     for (auto& q : ct) q = cv::Point(static_cast<int>(std::lround((q.x + 0.5) * s - 0.5)), static_cast<int>(std::lround((q.y + 0.5) * s - 0.5)));
   const auto col = classColour(cls);
   cv::drawContours(c, contours, -1, cv::Scalar(col[2], col[1], col[0]), s >= 2 ? 2 : 1, cv::LINE_AA);
+  for (const auto& q : centreLine) {
+    const cv::Point p(static_cast<int>(std::lround((q.x - box.x + 0.5) * s - 0.5)), static_cast<int>(std::lround((q.y - box.y + 0.5) * s - 0.5)));
+    if (p.x >= 0 && p.y >= 0 && p.x < c.cols && p.y < c.rows) cv::circle(c, p, s >= 2 ? 2 : 1, cv::Scalar(255, 255, 0), cv::FILLED, cv::LINE_AA);
+  }
   if (mmPerPx > 0 && std::isfinite(mmPerPx)) {
     const double mmPerCropPx = mmPerPx / s, bar = roundBar(c.cols * mmPerCropPx);
     const int len = static_cast<int>(std::lround(bar / mmPerCropPx)), x0 = 10, y0 = c.rows - 12;
@@ -79,6 +85,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
   mv.truncated = region.box.x <= 1 || region.box.y <= 1 || region.box.x + region.box.width >= cam.width - 1 ||
                  region.box.y + region.box.height >= cam.height - 1;
   double mmPerPx = 0;  // the footprint at the defect, for the crop's scale bar
+  std::vector<cv::Point2d> centreLine;  // a crack's profiles' centres in this image
   if (isLineClass(instance.cls)) {
     // The class's other pixels: other cracks, whose crossings a profile must not measure as this one.
     cv::Mat others = cv::Mat::zeros(region.mask.size(), CV_8U);
@@ -92,6 +99,9 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
     auto m = quantify::measureCrack(region.mask, bgr, cam, al.depth, al.sx, al.sy, crackOptions, v.rays, others);
     mv.values = quantify::crackValues(m);
     mmPerPx = m.pixelSizeMm;
+    if (makeCrop)
+      for (const auto& p : m.profiles)
+        if (const auto px = cam.project(p.point)) centreLine.emplace_back(px->x(), px->y());
     out.crack = std::move(m);
   } else {
     const auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
@@ -99,7 +109,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
     // The region's mean footprint: its area over its pixels (tilt included).
     if (region.pixels > 0 && m.area.value > 0) mmPerPx = std::sqrt(m.area.value / region.pixels);
   }
-  if (makeCrop) out.crop = crop(bgr, region, instance.cls, mmPerPx);
+  if (makeCrop) out.crop = crop(bgr, region, instance.cls, mmPerPx, centreLine);
   out.view = std::move(mv);
   return out;
 }
