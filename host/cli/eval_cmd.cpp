@@ -1,7 +1,8 @@
 // `defectmap eval`: predicted defects (defects.json and the points.ply beside it) against the synthetic
 // ground truth (gt.json): paper 000's detection protocol (a prediction matches a GT defect of its class when
 // at least 30 % of its points lie on it, each GT defect matched once) and the measurement errors of the
-// matched defects by class, then each false positive and each miss with where it is and what it is. A run on COLMAP poses is first aligned to the ground truth by its camera centres.
+// matched defects by class, then each false positive and each miss with where it is and what it is. A run on
+// COLMAP poses is first aligned to the ground truth by its camera centres.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>

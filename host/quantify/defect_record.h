@@ -54,7 +54,7 @@ struct DefectRecord {
   std::vector<Value> values;        // medians over views
   bool belowResolution = false;
   double resolutionLimitMm = 0;
-  std::string lengthSource;  // cracks: "image" (a view sees it whole) or "points" (every view cuts it)
+  std::string lengthSource;  // cracks: "image" (a view sees it whole) or "points" (no view holds it whole)
   std::optional<WidthInfo> width;  // cracks
   std::vector<Grade> grades;
   const Value* find(const std::string& key) const {

@@ -42,8 +42,6 @@ std::string measured(const quantify::DefectRecord& d, const std::string& key, in
   return fmt(v->value, digits) + " &plusmn; " + fmt(v->uncertainty, digits);
 }
 
-}  // namespace
-
 // The page's look on screen and on paper (A4, the map whole, a defect never split across pages).
 constexpr const char* kStyle =
     "body{font-family:sans-serif;margin:2em;color:#222}table{border-collapse:collapse;margin:1em 0}"
@@ -159,13 +157,13 @@ std::string inlineSvg(std::string svg) {
 // One standard's grades over the defects it grades: how many in each grade, how many of them borderline.
 void gradeSummary(std::ostringstream& h, const quantify::GradeTable& t, const std::vector<quantify::DefectRecord>& defects) {
   std::map<std::string, std::pair<int, int>> byGrade;  // grade -> (defects, borderline)
-  int graded = 0, ungraded = 0;
+  int ungraded = 0;
   for (const auto& d : defects) {
     if (d.cls != t.cls) continue;
     bool found = false;
     for (const auto& g : d.grades)
       if (g.standard == t.id) ++byGrade[g.grade].first, byGrade[g.grade].second += g.borderline, found = true;
-    graded += found, ungraded += !found;
+    ungraded += !found;
   }
   h << "<tr><td class=l rowspan=" << t.steps.size() << "><b>" << esc(t.id) << "</b><br><small>" << esc(t.title)
     << (t.source.empty() || t.source == t.title ? "" : "; " + esc(t.source)) << "</small></td><td class=l rowspan=" << t.steps.size() << ">" << kClasses[t.cls].label << " (" << esc(t.measure)
@@ -263,7 +261,7 @@ void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const Ht
     if (!v.empty()) h << "<tr><th class=l>" << k << "</th><td class=l>" << v << "</td></tr>";
   };
   if (isLineClass(d.cls)) {
-    row("length (mm)", measured(d, "length_mm", 1) + (d.lengthSource == "points" ? " (from its points: every view cuts it)" : ""));
+    row("length (mm)", measured(d, "length_mm", 1) + (d.lengthSource == "points" ? " (from its points: no view holds it whole)" : ""));
     row("end to end (mm)", measured(d, "end_to_end_mm", 1));
     row("mean width (mm)", d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) + " (below what the images resolve)"
                                              : measured(d, "mean_width_mm", 2));
@@ -281,6 +279,8 @@ void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const Ht
   row("grades", gradesText(d, in.standards));
   h << "</table></div>\n";
 }
+
+}  // namespace
 
 std::string htmlReport(const HtmlInput& in) {
   const auto& defects = *in.defects;

@@ -1,6 +1,7 @@
 #include "outputs_stage.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -33,19 +34,30 @@ void writeCloud(const fs::path& out, const Cloud& cloud, const VoteResult& votes
   if (las) report::writeLas(out / "points.las", lc);
 }
 
-report::PlaneSegmentation surfaces(const Reconstruction& recon, const Cloud& cloud) {
+// The world's up as the cameras held it: the sum of their -y axes (not normalised; zero without cameras).
+Eigen::Vector3d camerasUp(const Reconstruction& recon) {
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
   for (int i : recon.used()) up += -(recon.poses[i]->R.transpose() * Eigen::Vector3d::UnitY());
-  return report::segmentPlanes(cloud.cloud.points, up);
+  return up;
+}
+
+// Where the cameras were: their mean centre, or NaN without cameras.
+Eigen::Vector3d camerasCentre(const Reconstruction& recon) {
+  if (recon.used().empty()) return Eigen::Vector3d::Constant(NAN);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int i : recon.used()) centre += recon.poses[i]->center();
+  return centre / static_cast<double>(recon.used().size());
+}
+
+report::PlaneSegmentation surfaces(const Reconstruction& recon, const Cloud& cloud) {
+  return report::segmentPlanes(cloud.cloud.points, camerasUp(recon));
 }
 
 void writeMap(const RunContext& ctx, const Reconstruction& recon, const report::PlaneSegmentation& seg, const Cloud& cloud,
               const cluster::ClusterResult& clusters, const Quantified& q) {
   report::MapInput mi{&cloud.cloud.points,      &cloud.cloud.rgb, &clusters.instanceOf, &q.records,
                       ctx.config.densifyOptions.voxelMm, ctx.config.mapPixelsPerMetre};
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (int i : recon.used()) centre += recon.poses[i]->center();
-  if (!recon.used().empty()) mi.viewpoint = centre / static_cast<double>(recon.used().size());
+  mi.viewpoint = camerasCentre(recon);
   report::writeInspectionMap(mi, seg, ctx.config.out / "inspection_map.png", ctx.config.out / "inspection_map.svg");
 }
 
@@ -78,18 +90,19 @@ report::ReportCloud reportCloud(const RunContext& ctx, const Reconstruction& rec
                                 const VoteResult& votes, const cluster::ClusterResult& clusters) {
   report::ReportCloud rc;
   const auto& pts = cloud.cloud.points;
+  // The view's ids are 16-bit: a defect beyond them is drawn as a point of no defect.
+  auto instanceOf = [&](std::size_t i) { return clusters.instanceOf[i] < 32767 ? clusters.instanceOf[i] : -1; };
   std::vector<std::size_t> defect, other;
-  for (std::size_t i = 0; i < pts.size(); ++i) (clusters.instanceOf[i] >= 0 && clusters.instanceOf[i] < 32767 ? defect : other).push_back(i);
+  for (std::size_t i = 0; i < pts.size(); ++i) (instanceOf(i) >= 0 ? defect : other).push_back(i);
   auto take = [&](const std::vector<std::size_t>& from, std::size_t budget) {
     const std::size_t n = std::min(from.size(), budget);
     for (std::size_t k = 0; k < n; ++k) {
       const std::size_t i = from[k * from.size() / n];
       rc.xyz.insert(rc.xyz.end(), {pts[i].x(), pts[i].y(), pts[i].z()});
-      const int inst = clusters.instanceOf[i] >= 0 && clusters.instanceOf[i] < 32767 ? clusters.instanceOf[i] : -1;
-      const int cls = inst >= 0 ? votes.labels.cls[i] : -1;
+      const int cls = instanceOf(i) >= 0 ? votes.labels.cls[i] : -1;
       const auto c = cls >= 0 ? classColour(cls) : cloud.cloud.rgb[i];
       rc.rgb.insert(rc.rgb.end(), {c[0], c[1], c[2]});
-      rc.instance.push_back(static_cast<std::int16_t>(inst));
+      rc.instance.push_back(static_cast<std::int16_t>(instanceOf(i)));
     }
   };
   take(defect, kViewPoints);
@@ -110,11 +123,10 @@ report::ReportCloud reportCloud(const RunContext& ctx, const Reconstruction& rec
     }
     rc.radius = std::max(100.0f, 0.5f * std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]));
   }
-  Eigen::Vector3d up = Eigen::Vector3d::Zero(), eye = Eigen::Vector3d::Zero();
-  int n = 0;
-  for (int i : recon.used()) up += -(recon.poses[i]->R.transpose() * Eigen::Vector3d::UnitY()), eye += recon.poses[i]->center(), ++n;
-  if (n > 0 && up.norm() > 0) {
-    up.normalize(), eye /= n;
+  Eigen::Vector3d up = camerasUp(recon);
+  const Eigen::Vector3d eye = camerasCentre(recon);
+  if (up.norm() > 0 && eye.allFinite()) {
+    up.normalize();
     rc.up = {float(up.x()), float(up.y()), float(up.z())};
     rc.eye = {float(eye.x()), float(eye.y()), float(eye.z())};
   }

@@ -5,8 +5,9 @@
 // votes are mostly for area classes are grouped by adjacency (within `eps`), and each group's class is the one
 // with the most votes over all its points, when that class holds at least tau2 of them and at least five of
 // the group's points were given it on their own (a group of points no class wins anywhere is the detector's
-// scattered false positives, not a defect); every point of the group then takes it. Cracks keep their per-point classes. Two different area defects that touch become one
-// region of one class: their boundary is not in the votes.
+// scattered false positives, not a defect); every point of the group then takes it. Cracks keep their per-point
+// classes. Two different area defects that touch become one region of one class: their boundary is not in the
+// votes.
 #pragma once
 #include <Eigen/Core>
 #include <span>
