@@ -41,24 +41,21 @@ fi
 # From the npm registry, each pinned by its folder's package-lock.json (into its node_modules/): the tests'
 # independent readers (web-ifc for defects.ifc, loaders.gl's LAS loader for points.las) and three.js for the
 # report's 3D view.
+npm_install() {  # DIR WHAT: npm ci in DIR unless what is installed there came from its current package-lock.json
+  local dir="$1" what="$2"
+  if ! cmp -s "$dir/package-lock.json" "$dir/node_modules/.defectmap-installed-lock"; then
+    echo "setup: installing $what (npm)"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+    cp "$dir/package-lock.json" "$dir/node_modules/.defectmap-installed-lock"
+  fi
+}
 npm_setup() {
   local root
-  root="$(cd "$(dirname "$0")" && pwd)/tests/support"
-  if [ ! -f "$root/ifc_check/node_modules/web-ifc/package.json" ]; then
-    echo "setup: installing web-ifc (npm) for the IFC tests"
-    (cd "$root/ifc_check" && npm ci --no-audit --no-fund --loglevel=error)
-  fi
-  if [ ! -f "$root/las_check/node_modules/@loaders.gl/las/package.json" ]; then
-    echo "setup: installing @loaders.gl/las (npm) for the LAS tests"
-    (cd "$root/las_check" && npm ci --no-audit --no-fund --loglevel=error)
-  fi
+  root="$(cd "$(dirname "$0")" && pwd)"
+  npm_install "$root/tests/support/ifc_check" "web-ifc for the IFC tests"
+  npm_install "$root/tests/support/las_check" "@loaders.gl/las for the LAS tests"
   # three.js for the report's 3D view, built into the program (host/CMakeLists.txt): before the build.
-  local viewer
-  viewer="$(cd "$(dirname "$0")" && pwd)/host/report/viewer"
-  if [ ! -f "$viewer/node_modules/three/package.json" ]; then
-    echo "setup: installing three.js (npm) for the report's 3D view"
-    (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error)
-  fi
+  npm_install "$root/host/report/viewer" "three.js for the report's 3D view"
 }
 
 if [ ${#missing_base[@]} -eq 0 ] && [ ${#missing_bp[@]} -eq 0 ]; then
