@@ -56,7 +56,10 @@ Handler addSynth(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--fp-per-image", d.randomFpPerImage, "detector: random false positives per image")
       ->capture_default_str();
-  cmd->add_option("--dilate", d.dilatePx, "detector: mask dilation (px at the model's 640-px input)")
+  cmd->add_option("--jitter", d.jitterPx, "detector: mask boundary jitter (px at the model's 640-px input)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 50.0));
+  cmd->add_option("--dilate", d.dilatePx, "detector: mask dilation (px at the model's 640-px input; negative erodes)")
       ->capture_default_str();
   cmd->add_option("--transfer", a->o.photometry.transfer,
                   "images' transfer curve: random (one of linear, srgb, gamma 1.8-2.4), linear, srgb or gamma:G")

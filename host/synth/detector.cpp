@@ -60,8 +60,12 @@ std::optional<cv::Point2f> visibleAt(const World& w, const geom::Camera& cam, co
 // Binary mask at the model's scale -> jittered, simplified polygons in full-resolution pixels.
 std::vector<std::vector<cv::Point2f>> polygonsFrom(cv::Mat mask, double scale, const DetectorOptions& o,
                                                    std::mt19937_64& rng) {
-  const int r = static_cast<int>(std::ceil(o.dilatePx));
-  if (r > 0) cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+  // Dilated (a model's masks are wider than thin defects), or eroded for a negative radius (a model that
+  // under-segments); an erosion that leaves nothing keeps the mask's skeleton-thin remains out.
+  const int r = static_cast<int>(std::ceil(std::abs(o.dilatePx)));
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  if (r > 0 && o.dilatePx > 0) cv::dilate(mask, mask, disc);
+  if (r > 0 && o.dilatePx < 0) cv::erode(mask, mask, disc);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   std::normal_distribution<double> n(0, o.jitterPx);
