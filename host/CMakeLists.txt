@@ -14,6 +14,7 @@ add_library(defectmap_host STATIC
   cluster/dbscan.cpp
   cluster/instances.cpp
   cluster/min_size.cpp
+  cluster/plane_raster.cpp
   core/backend.cpp
   core/version.cpp
   core/transfer.cpp

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <unordered_set>
 
 #include "core/classes.h"
+#include "plane_raster.h"
 
 namespace dm::cluster {
 
@@ -15,16 +15,8 @@ void MinSize::check() const {
 }
 
 double coveredAreaMm2(const std::vector<Eigen::Vector3f>& points, const Instance& inst, double voxelMm) {
-  if (!(voxelMm > 0)) return 0;
-  const Eigen::Vector3d u = inst.axes.col(0), v = inst.axes.col(1);
-  std::unordered_set<std::uint64_t> cells;
-  for (std::uint32_t i : inst.points) {
-    const Eigen::Vector3d d = points[i].cast<double>() - inst.centroid;
-    const auto a = static_cast<std::int64_t>(std::floor(d.dot(u) / voxelMm)) + (1 << 30);
-    const auto b = static_cast<std::int64_t>(std::floor(d.dot(v) / voxelMm)) + (1 << 30);
-    cells.insert(static_cast<std::uint64_t>(a) << 32 | static_cast<std::uint64_t>(b));
-  }
-  return static_cast<double>(cells.size()) * voxelMm * voxelMm;
+  if (!(voxelMm > 0) || inst.points.empty()) return 0;
+  return planeRaster(points, &inst.points, inst.centroid, inst.axes.col(0), inst.axes.col(1), voxelMm).area();
 }
 
 int dropBelowMinSize(ClusterResult& r, const std::vector<Eigen::Vector3f>& points, double voxelMm, const MinSize& m) {

@@ -17,8 +17,7 @@ struct MinSize {
   void check() const;         // throws std::invalid_argument naming the option (config names)
 };
 
-// The area an instance's points cover: the cells of a `voxelMm` grid on its own plane (axes 1 and 2) that hold a
-// point, times the cell's area (mm²).
+// The area an instance's points cover on its own plane (axes 1 and 2), for points `voxelMm` apart (plane_raster.h).
 double coveredAreaMm2(const std::vector<Eigen::Vector3f>& points, const Instance& instance, double voxelMm);
 
 // Leaves out the instances below the minimum (their points become unclustered: class kept, no instance) and

@@ -5,6 +5,8 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "cluster/plane_raster.h"
+
 namespace dm::report {
 
 double FaceSet::area() const {
@@ -14,21 +16,32 @@ double FaceSet::area() const {
   return a;
 }
 
-FaceSet areaBody(const std::vector<Eigen::Vector3f>& points, const quantify::DefectRecord& d) {
+FaceSet areaBody(const std::vector<Eigen::Vector3f>& points, const quantify::DefectRecord& d, double cellMm) {
   FaceSet f;
   if (points.size() < 3) return f;
   const Eigen::Vector3d u = d.axes.col(0), v = d.axes.col(1);
-  std::vector<cv::Point2f> flat;
-  flat.reserve(points.size());
-  for (const auto& p : points) {
-    const Eigen::Vector3d q = p.cast<double>() - d.centroid;
-    flat.emplace_back(static_cast<float>(q.dot(u)), static_cast<float>(q.dot(v)));
+  const auto r = cluster::planeRaster(points, nullptr, d.centroid, u, v, cellMm);
+  const cv::Mat cells = r.covered();
+  // Each row's runs of covered cells as quads: the outline stays concave where the defect is, holes stay open.
+  auto corner = [&](double cu, double cv) { return d.centroid + (r.u0 + cu * r.cell) * u + (r.v0 + cv * r.cell) * v; };
+  for (int y = 0; y < cells.rows; ++y) {
+    const uchar* row = cells.ptr<uchar>(y);
+    for (int x = 0; x < cells.cols;) {
+      if (!row[x]) {
+        ++x;
+        continue;
+      }
+      const int x0 = x;
+      while (x < cells.cols && row[x]) ++x;
+      const int base = static_cast<int>(f.vertices.size());
+      f.vertices.push_back(corner(x0, y));
+      f.vertices.push_back(corner(x, y));
+      f.vertices.push_back(corner(x, y + 1));
+      f.vertices.push_back(corner(x0, y + 1));
+      f.triangles.push_back({base, base + 1, base + 2});
+      f.triangles.push_back({base, base + 2, base + 3});
+    }
   }
-  std::vector<cv::Point2f> hull;
-  cv::convexHull(flat, hull);
-  if (hull.size() < 3) return f;
-  for (const auto& h : hull) f.vertices.push_back(d.centroid + double(h.x) * u + double(h.y) * v);
-  for (int i = 1; i + 1 < static_cast<int>(hull.size()); ++i) f.triangles.push_back({0, i, i + 1});
   return f;
 }
 

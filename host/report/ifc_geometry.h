@@ -1,7 +1,8 @@
 // The bodies defects.ifc gives its defects and their host, as triangle face sets (IfcTriangulatedFaceSet) in
 // world millimetres:
-//   an area defect: the outline of its points on their plane (the convex hull in the plane of its two main
-//     axes), fanned into triangles;
+//   an area defect: its points on their plane (the plane of its two main axes) as a raster
+//     (cluster/plane_raster.h, for points `cellMm` apart: its cells at least half covered), each row's runs of
+//     cells a quad: concave where the defect is, with its holes;
 //   a crack: a ribbon of its width along its polyline: its points ordered along the main axis and averaged in
 //     bins, so a bent crack bends;
 //   the host: each surface plane of the inspection map (RANSAC planes) as the rectangle its points span.
@@ -21,7 +22,7 @@ struct FaceSet {
   double area() const;
 };
 
-FaceSet areaBody(const std::vector<Eigen::Vector3f>& points, const quantify::DefectRecord& d);
+FaceSet areaBody(const std::vector<Eigen::Vector3f>& points, const quantify::DefectRecord& d, double cellMm);
 // `widthMm`: the ribbon's width (the crack's measured width; the caller chooses what to draw for one below
 // the resolution). `binMm`: the polyline's step along the crack.
 FaceSet crackBody(const std::vector<Eigen::Vector3f>& points, const quantify::DefectRecord& d, double widthMm,

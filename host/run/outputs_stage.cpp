@@ -61,9 +61,10 @@ void writeMap(const RunContext& ctx, const Reconstruction& recon, const report::
   report::writeInspectionMap(mi, seg, ctx.config.out / "inspection_map.png", ctx.config.out / "inspection_map.svg");
 }
 
-// The IFC bodies: each defect's from its own points (ifc_geometry.h), the host's from the surfaces.
+// The IFC bodies: each defect's from its own points (ifc_geometry.h; an area's on a raster at the point
+// spacing), the host's from the surfaces.
 report::IfcBodies ifcBodies(const Cloud& cloud, const cluster::ClusterResult& clusters, const Quantified& q,
-                            const report::PlaneSegmentation& seg) {
+                            const report::PlaneSegmentation& seg, double voxelMm) {
   std::map<int, std::vector<Eigen::Vector3f>> pointsOf;
   for (std::size_t i = 0; i < clusters.instanceOf.size(); ++i)
     if (clusters.instanceOf[i] >= 0) pointsOf[clusters.instanceOf[i]].push_back(cloud.cloud.points[i]);
@@ -77,7 +78,7 @@ report::IfcBodies ifcBodies(const Cloud& cloud, const cluster::ClusterResult& cl
       const double width = d.belowResolution || !w || !(w->value > 0) ? std::max(d.resolutionLimitMm, 0.1) : w->value;
       b.defects.push_back(report::crackBody(pts, d, width));
     } else {
-      b.defects.push_back(report::areaBody(pts, d));
+      b.defects.push_back(report::areaBody(pts, d, voxelMm));
     }
   }
   return b;
@@ -188,7 +189,7 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
   writeMap(ctx, recon, seg, cloud, clusters, q);
   throwIfInterrupted();
   const std::string name = ds.root.filename().string().empty() ? "structure" : ds.root.filename().string();
-  if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, ifcBodies(cloud, clusters, q, seg), name, isoNowUtc());
+  if (cfg.ifc) report::writeIfc(cfg.out / "defects.ifc", q.records, ifcBodies(cloud, clusters, q, seg, cfg.densifyOptions.voxelMm), name, isoNowUtc());
   throwIfInterrupted();
   writeSparse(cfg.out / "sparse", ds, recon);
   throwIfInterrupted();

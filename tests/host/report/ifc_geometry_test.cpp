@@ -28,20 +28,36 @@ quantify::DefectRecord recordOf(const std::vector<Eigen::Vector3f>& pts, int cls
 
 }  // namespace
 
-TEST_CASE("an area defect's body is its outline on its plane", "[report][ifc]") {
-  // A 120 x 80 mm patch on a wall tilted about two axes, sampled densely with 0.3 mm of depth noise.
+TEST_CASE("an area defect's body is its outline on its plane, concave where it is", "[report][ifc]") {
+  // An L: a 120 x 80 mm patch without its 60 x 40 mm upper right quarter (6000 mm², its convex hull 8400 mm²),
+  // on a wall tilted about two axes, sampled as the densified cloud is: one point per 2.5 mm voxel, jittered,
+  // with 0.3 mm of depth noise.
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> x(0, 120), y(0, 80);
+  std::uniform_real_distribution<double> j(-1.1, 1.1);
   std::normal_distribution<double> noise(0, 0.3);
   const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitY())).toRotationMatrix();
   std::vector<Eigen::Vector3f> pts;
-  for (int i = 0; i < 20000; ++i) pts.push_back((R * Eigen::Vector3d(x(rng), y(rng), noise(rng)) + Eigen::Vector3d(500, 900, 40)).cast<float>());
+  for (double y = 1.25; y < 80; y += 2.5)
+    for (double x = 1.25; x < 120; x += 2.5) {
+      if (x > 60 && y > 40) continue;
+      pts.push_back((R * Eigen::Vector3d(x + j(rng), y + j(rng), noise(rng)) + Eigen::Vector3d(500, 900, 40)).cast<float>());
+    }
   const auto d = recordOf(pts, 2);
-  const report::FaceSet f = report::areaBody(pts, d);
+  const report::FaceSet f = report::areaBody(pts, d, 2.5);
   REQUIRE(f.triangles.size() >= 2);
-  CHECK(f.area() == Approx(120.0 * 80.0).epsilon(0.01));  // the convex outline of a rectangle is the rectangle
+  // The L, not its hull (8400), to the body's resolution: within a 5 mm cell all round its 400 mm outline (the
+  // jittered points stand out of it by up to 1.1 mm). The area itself is measured on the points' density
+  // (plane_raster.h), not on the body.
+  CHECK(f.area() > 0.97 * 6000);
+  CHECK(f.area() < 6000 + 5 * 400);
   const Eigen::Vector3d n = R.col(2);
   for (const auto& v : f.vertices) CHECK(std::abs((v - d.centroid).dot(n)) < 1.0);  // on the plane
+  // The notch is open: no triangle's centre lies in it.
+  for (const auto& t : f.triangles) {
+    const Eigen::Vector3d c = (f.vertices[t[0]] + f.vertices[t[1]] + f.vertices[t[2]]) / 3;
+    const Eigen::Vector3d local = R.transpose() * (c - Eigen::Vector3d(500, 900, 40));
+    CHECK_FALSE((local.x() > 64 && local.y() > 44));
+  }
 }
 
 TEST_CASE("a crack's body is a ribbon of its width along its bent polyline", "[report][ifc]") {
@@ -81,7 +97,7 @@ TEST_CASE("the host's body is its surfaces; the IFC text carries every body", "[
   for (int i = 0; i < 50; ++i) pts.emplace_back(100.f + i, 200.f + (i % 7), 0.f);
   auto d = recordOf(pts, 2);
   d.id = 4;
-  report::IfcBodies bodies{{report::areaBody(pts, d)}, host};
+  report::IfcBodies bodies{{report::areaBody(pts, d, 2.5)}, host};
   const std::string text = report::ifcText({d}, bodies, "wall", "2026-12-17T00:00:00");
   CHECK(text.find("IFCTRIANGULATEDFACESET(") != std::string::npos);
   CHECK(text.find("IFCSHAPEREPRESENTATION(") != std::string::npos);
