@@ -26,6 +26,7 @@ add_executable(defectmap_tests
   host/vote/vote_test.cpp
   host/eval/mistakes_test.cpp
   host/vote/region_classes_test.cpp
+  host/run/defect_records_test.cpp
   host/vote/abutment_voting_test.cpp
   host/detect/masks_test.cpp
   host/detect/annotations_test.cpp
@@ -39,6 +40,7 @@ add_executable(defectmap_tests
   host/quantify/crack_test.cpp
   host/quantify/crack_profile_test.cpp
   host/quantify/area_test.cpp
+  host/quantify/region_refine_test.cpp
   host/run/pipeline_test.cpp
   host/run/resume_test.cpp
   host/run/frame_product_test.cpp
@@ -120,6 +122,27 @@ for e in j['false_positives'] + j['misses']:
 print('mistakes listed:', len(j['false_positives']), len(j['misses']))
 \"" $<TARGET_FILE:defectmap> ${DEMO_DIR})
 set_tests_properties(demo_eval_mistakes PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "mistakes listed")
+# Areas from the simulated detector's masks (dilated and jittered as a YOLO model's are, 1.5 px at its input):
+# every matched class within 5 % mean (issue 16's target), each area with its boundary from the image in some view,
+# and the truth inside the stated interval for most. Without refinement the demo's areas were 11-96 % too large.
+add_test(NAME demo_areas COMMAND sh -c "$0 eval --gt $1/scene/gt.json --pred $1/run/defects.json --json | /usr/bin/python3 -c \"
+import json, sys
+j = json.load(sys.stdin)
+d = {x['id']: x for x in json.load(open(sys.argv[1]))['defects']}
+err = j['area_mean_abs_rel_error']
+assert len(err) >= 4 and max(err.values()) <= 0.05, err
+inside = n = 0
+for m in j['matches']:
+    if 'area_mm2' not in m: continue
+    r = d[m['id']]
+    assert any(v['region']['boundary'] == 'image' for v in r['views']), r['id']
+    u = r['measurements']['area_mm2']['uncertainty']
+    n += 1
+    inside += abs(m['area_mm2'][0] - m['area_mm2'][1]) <= u
+assert inside >= 0.8 * n, (inside, n)
+print('areas within 5 %:', {k: round(v, 3) for k, v in err.items()}, inside, 'of', n, 'inside')
+\" $1/run/defects.json" $<TARGET_FILE:defectmap> ${DEMO_DIR})
+set_tests_properties(demo_areas PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "areas within 5 %")
 # The demo's printed next step runs as printed (the program's full path before `cmake --install`, "defectmap"
 # once the installed one is on PATH).
 add_test(NAME demo_next_step COMMAND sh -c "line=$(grep '^evaluate: ' \"$0.stdout\") && eval \"\${line#evaluate: }\""

@@ -1,6 +1,7 @@
 #include "defect_record.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 #include "core/classes.h"
@@ -44,7 +45,18 @@ std::vector<Value> medianValues(const std::vector<MeasuredView>& views) {
       const std::size_t n = v.size();
       return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
     };
-    out.push_back({k, med(val), med(unc), xs.front()->unit});
+    const double m = med(val);
+    double u = med(unc);
+    // The views' disagreement: the median's 95 % half-width from their scatter (1.96 x 1.2533 x 1.4826 MAD /
+    // sqrt(n), the median's standard error for normal scatter), in quadrature with a view's own uncertainty.
+    // Only for measured values (those that carry an uncertainty): a pixel size differs between views by design.
+    if (xs.size() >= 2 && u > 0) {
+      std::vector<double> dev;
+      for (double x : val) dev.push_back(std::abs(x - m));
+      const double spread = 1.96 * 1.2533 * 1.4826 * med(dev) / std::sqrt(static_cast<double>(xs.size()));
+      u = std::hypot(u, spread);
+    }
+    out.push_back({k, m, u, xs.front()->unit});
   }
   return out;
 }

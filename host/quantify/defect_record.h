@@ -31,6 +31,10 @@ struct MeasuredView {
   bool belowResolution = false;
   double resolutionLimitMm = 0;
   bool truncated = false;  // the region touches the image border: the defect continues outside the view
+  // Where the region's boundary came from: "image" (refined, region_refine.h) or "mask" (as the detector drew
+  // it; `boundaryNote` says why when a refinement was tried); maskPixels: the mask's pixels before refining.
+  std::string boundary = "mask", boundaryNote;
+  int maskPixels = 0;
   // For the report's drawing: the crack's skeleton is not kept; the region outline is redrawn from the mask.
 };
 
@@ -55,6 +59,7 @@ struct DefectRecord {
   bool belowResolution = false;
   double resolutionLimitMm = 0;
   std::string lengthSource;  // cracks: "image" (a view sees it whole) or "points" (no view holds it whole)
+  std::string areaSource;    // area defects: "image", or "points" (every view cuts it and its points cover more)
   std::optional<WidthInfo> width;  // cracks
   std::vector<Grade> grades;
   const Value* find(const std::string& key) const {
@@ -66,7 +71,8 @@ struct DefectRecord {
 
 std::vector<Value> crackValues(const CrackMeasurement& m);
 std::vector<Value> areaValues(const AreaMeasurement& m);
-// Per key, the median value and the median uncertainty over the views that measured it.
+// Per key, the median value over the views that measured it; its uncertainty the median of theirs combined with
+// their disagreement (the median's 95 % half-width from their scatter) for values that carry one.
 std::vector<Value> medianValues(const std::vector<MeasuredView>& views);
 // Grades by every table of the record's class whose measure it has; a crack of no length is not graded.
 void gradeRecord(DefectRecord& r, const std::vector<GradeTable>& tables);

@@ -62,6 +62,9 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
                             {"distance_mm", v.distanceMm},
                             {"region", {{"bbox", {v.box.x, v.box.y, v.box.width, v.box.height}},
                                         {"pixels", v.regionPixels},
+                                        {"boundary", v.boundary},
+                                        {"boundary_note", v.boundaryNote.empty() ? json(nullptr) : json(v.boundaryNote)},
+                                        {"mask_pixels", v.maskPixels},
                                         {"components", v.regionComponents}}},
                             {"truncated", v.truncated},
                             {"measurements", values(v.values)}});
@@ -81,6 +84,8 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
                                   {"cells", d.width->cells},
                                   {"profiles", d.width->profiles},
                                   {"width_along", d.width->along}};
+    } else {
+      e["area_source"] = d.areaSource.empty() ? json(nullptr) : json(d.areaSource);
     }
     e["grades"] = json::array();
     for (const auto& g : d.grades) {

@@ -247,6 +247,16 @@ std::string widthPlot(const quantify::DefectRecord& d) {
   return o.str();
 }
 
+// How much larger or smaller the masks drew an area defect than its refined regions, over the views refined.
+std::string maskVersusImage(const quantify::DefectRecord& d) {
+  double mask = 0, image = 0;
+  for (const auto& v : d.views)
+    if (v.boundary == "image") mask += v.maskPixels, image += v.regionPixels;
+  if (!(image > 0)) return "as large";
+  const double pct = 100 * (mask / image - 1);
+  return std::abs(pct) < 0.5 ? "as large" : fmt(std::abs(pct), 0) + " % " + (pct > 0 ? "larger" : "smaller");
+}
+
 // One defect: its crop, what was measured with the intervals, how it was voted and where it was seen, its grades.
 void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const HtmlInput& in) {
   h << "<div class=defect id=\"d" << d.id << "\"><b>#" << d.id << " " << kClasses[d.cls].label << "</b>";
@@ -271,7 +281,14 @@ void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const Ht
                             fmt(d.width->reflectanceUncertainty, 2) + " (" + esc(d.width->contrastSource) + "), " +
                             std::to_string(d.width->views) + " views, " + std::to_string(d.width->profiles) + " profiles");
   } else {
-    row("area (mm&sup2;)", measured(d, "area_mm2", 0));
+    row("area (mm&sup2;)", measured(d, "area_mm2", 0) + (d.areaSource == "points" ? " (from its points: every view cuts it)" : ""));
+    int fromImage = 0;
+    for (const auto& v : d.views) fromImage += v.boundary == "image";
+    if (!d.views.empty())
+      row("boundary", fromImage == 0 ? std::string("as the masks drew it (the images do not show it apart)")
+                                     : "from the image in " + std::to_string(fromImage) + " of " +
+                                           std::to_string(d.views.size()) + " views (the masks drew it " +
+                                           maskVersusImage(d) + ")");
     row("length &times; width (mm)", measured(d, "length_mm", 0) + " &times; " + measured(d, "width_mm", 0));
   }
   row("votes", "measured in " + std::to_string(d.views.size()) + " views; detected in " + fmt(100 * d.meanVd, 0) +

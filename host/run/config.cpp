@@ -112,6 +112,8 @@ const std::vector<Option>& options() {
       {"cluster", "min_area_mm2", DM_REF(minSize.areaMm2), {0, 1e9}},
       {"quantify", "measure_views", DM_REF(measureViews), {1, 1000}},
       {"quantify", "width_views", DM_REF(widthViews), {1, 1000}},
+      {"quantify", "refine_areas", DM_REF(refine.enabled)},
+      {"quantify", "refine_band", DM_REF(refine.bandFraction), {0, 0.2}},
       {"quantify", "crack_interior_reflectance", DM_REF(crack.fallbackReflectance), {0, 1, true}},
       {"quantify", "spur_factor", DM_REF(crack.spurFactor), {0, 100}},
       {"quantify", "grades", DM_REF(grades)},

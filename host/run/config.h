@@ -11,6 +11,7 @@
 #include "cluster/instances.h"
 #include "cluster/min_size.h"
 #include "quantify/crack.h"
+#include "quantify/region_refine.h"
 #include "sfm/densify.h"
 #include "vote/vote.h"
 
@@ -51,6 +52,7 @@ struct RunConfig {
   // quantify
   quantify::CrackOptions crack;
   int measureViews = 3;             // areas: measure in the k best views and report the median
+  quantify::RefineOptions refine;   // areas: each view's region refined from the image (GrabCut)
   int widthViews = 12;              // cracks: measure in up to this many views and fuse them
   std::filesystem::path grades;     // a grades file replacing the built-in tables
   std::vector<std::string> standards;  // the standards to grade by (empty: all in the file)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cluster/min_size.h"
 #include "core/classes.h"
 #include "quantify/crack_points.h"
 
@@ -30,6 +31,28 @@ void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts
     if (v.key == "length_mm") v.value = pl.length, v.uncertainty = u;
     if (v.key == "end_to_end_mm") v.value = pl.endToEnd, v.uncertainty = ue;
   }
+}
+
+// An area defect's area from its points beside the images' (and instead of them when every view cuts the defect
+// and its points cover more than the views do by more than both uncertainties): the cells of a voxel grid on its
+// plane that hold a point. Its uncertainty: half a cell all round the outline (about 4 sqrt(N) cells for N) and
+// 5 % for the gaps the vote leaves where few views agree.
+void pointArea(quantify::DefectRecord& r, const cluster::Instance& ci, const quantify::InstancePoints& pts, double voxelMm,
+               bool wholeInAView) {
+  cluster::Instance own = ci;
+  own.points.resize(pts.points.size());
+  for (std::size_t i = 0; i < own.points.size(); ++i) own.points[i] = static_cast<std::uint32_t>(i);
+  const double a = cluster::coveredAreaMm2(pts.points, own, voxelMm);
+  const double cells = a / (voxelMm * voxelMm);
+  const double u = std::hypot(2 * std::sqrt(cells) * voxelMm * voxelMm, 0.05 * a);
+  r.values.push_back({"area_points_mm2", a, u, "mm2"});
+  r.areaSource = "image";
+  const auto* image = r.find("area_mm2");
+  if (wholeInAView && image) return;
+  if (image && !(a > image->value + std::hypot(image->uncertainty, u))) return;
+  r.areaSource = "points";
+  for (auto& v : r.values)
+    if (v.key == "area_mm2") v.value = a, v.uncertainty = u;
 }
 
 // The fused width in the record and in each view it came from.
@@ -79,6 +102,7 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
     if (!v.truncated) whole.push_back(v);
   r.values = quantify::medianValues(whole.empty() ? r.views : whole);
   if (isLineClass(r.cls) && !r.views.empty()) pointLengths(r, pts, voxelMm, !whole.empty());
+  if (!isLineClass(r.cls) && !r.views.empty()) pointArea(r, ci, pts, voxelMm, !whole.empty());
   if (isLineClass(r.cls) && width && width->profiles > 0) applyWidth(r, *width, calibration);
   quantify::gradeRecord(r, tables);
   return r;

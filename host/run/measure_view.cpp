@@ -63,7 +63,7 @@ std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& regi
 
 ViewResult measureInView(Backend& backend, const quantify::InstancePoints& instance, int owner,
                          const quantify::ViewHits& h, const ViewImage& v, double voxelMm,
-                         const quantify::CrackOptions& crackOptions, bool makeCrop) {
+                         const quantify::CrackOptions& crackOptions, const quantify::RefineOptions& refine, bool makeCrop) {
   ViewResult out;
   const geom::Camera& cam = v.camera;
   const cv::Mat& bgr = *v.bgr;
@@ -71,7 +71,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
   // Cracks: also within three point spacings of their points, in pixels at their distance.
   const int nearPx = !isLineClass(instance.cls) ? 0
                                        : std::max(4, static_cast<int>(std::ceil(3 * voxelMm * cam.fx / std::max(1.0, h.distanceMm))));
-  const auto region = quantify::regionOf(instance, cam, v.pose, *v.mask, 0.05, v.owners, owner, nearPx,
+  auto region = quantify::regionOf(instance, cam, v.pose, *v.mask, 0.05, v.owners, owner, nearPx,
                                           v.components ? *v.components : cv::Mat());
   if (region.pixels == 0) return out;
   quantify::MeasuredView mv;
@@ -81,6 +81,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
   mv.distanceMm = h.distanceMm;
   mv.box = region.box;
   mv.regionPixels = region.pixels;
+  mv.maskPixels = region.pixels;
   mv.regionComponents = region.components;
   mv.truncated = region.box.x <= 1 || region.box.y <= 1 || region.box.x + region.box.width >= cam.width - 1 ||
                  region.box.y + region.box.height >= cam.height - 1;
@@ -104,7 +105,26 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
         if (const auto px = cam.project(p.point)) centreLine.emplace_back(px->x(), px->y());
     out.crack = std::move(m);
   } else {
-    const auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
+    // The area on the region the image shows, not the mask as drawn (region_refine.h).
+    const auto r = quantify::refineRegion(bgr, region.mask, region.box, refine);
+    if (r.refined) {
+      region.mask = r.mask;
+      region.pixels = r.refinedPixels;
+      region.box = cv::boundingRect(r.mask);
+      mv.box = region.box;
+      mv.regionPixels = region.pixels;
+      mv.boundary = "image";
+    } else {
+      mv.boundaryNote = r.reason;
+    }
+    auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
+    // A mask the image could not check (it does not show the defect apart, or the cut was implausible) is good
+    // to about the band a model's outline errs by: that much all round its outline goes into its uncertainty.
+    if (!r.refined && r.bandPx > 0 && region.pixels > 0 && r.reason != "mask on the edge") {
+      const double boundary = m.perimeterPx * r.bandPx * m.area.value / region.pixels;
+      m.area.uncertainty = std::hypot(m.area.uncertainty, boundary);
+      m.areaScaleMap.uncertainty = std::hypot(m.areaScaleMap.uncertainty, boundary);
+    }
     mv.values = quantify::areaValues(m);
     // The region's mean footprint: its area over its pixels (tilt included).
     if (region.pixels > 0 && m.area.value > 0) mmPerPx = std::sqrt(m.area.value / region.pixels);

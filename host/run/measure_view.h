@@ -9,6 +9,7 @@
 #include "geom/pose.h"
 #include "quantify/crack.h"
 #include "quantify/defect_record.h"
+#include "quantify/region_refine.h"
 #include "quantify/views.h"
 #include "scale/align.h"
 
@@ -42,6 +43,6 @@ struct ViewResult {
 // measure at once (the backend serializes its kernels).
 ViewResult measureInView(Backend& backend, const quantify::InstancePoints& instance, int owner,
                          const quantify::ViewHits& hits, const ViewImage& view, double voxelMm,
-                         const quantify::CrackOptions& crackOptions, bool makeCrop);
+                         const quantify::CrackOptions& crackOptions, const quantify::RefineOptions& refine, bool makeCrop);
 
 }  // namespace dm::run

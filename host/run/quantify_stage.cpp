@@ -80,7 +80,7 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
       const ViewImage vi{frame, frames.imageNames.at(frame), &p.image, &p.classes, &al, frames.camera, pose, frames.rays,
                          owners.count(cls) ? &owners.at(cls) : nullptr, &components.at(cls)};
       results[k] = measureInView(ctx.backend, inst[i], ownerIndex[k], h, vi, ctx.config.densifyOptions.voxelMm,
-                                 crackOptions, !chosen[i].empty() && chosen[i].front().frame == frame);
+                                 crackOptions, ctx.config.refine, !chosen[i].empty() && chosen[i].front().frame == frame);
     } catch (...) {
       std::lock_guard lock(failureLock);
       if (!failure) failure = std::current_exception();

@@ -159,6 +159,11 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
                                    << e["crack_width_mae_mm"] << " mm, length |rel| " << e["crack_length_mean_abs_rel_error"]
                                    << ", areas " << e["area_mean_abs_rel_error"].dump());
   CHECK(e["recall"].get<double>() >= 0.8);
+  // Exact masks: the region refinement must not move them (region_refine.h keeps a mask on the image's edge).
+  for (const auto& [cls, err] : e["area_mean_abs_rel_error"].items()) {
+    INFO("class " << cls);
+    CHECK(err.get<double>() <= 0.05);
+  }
   // The scene's photometry is drawn at random (its crack reflectance too) and the estimator is not told it: at
   // 1280x720 no crack here is wide enough in pixels to show its own contrast, so the widths rest on the
   // configured contrast and its wide interval. What must hold is that interval: the truth inside it, and not

@@ -1,0 +1,259 @@
+#include "region_refine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace dm::quantify {
+
+namespace {
+
+cv::Mat disc(int r) { return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}); }
+
+// How far apart the colours inside and outside are: the distance of their means over the pooled spread
+// (Fisher's ratio on the BGR vector; 0 when either side is empty).
+double separation(const cv::Mat& img, const cv::Mat& inside, const cv::Mat& outside) {
+  cv::Scalar mi, si, mo, so;
+  if (cv::countNonZero(inside) < 4 || cv::countNonZero(outside) < 4) return 0;
+  cv::meanStdDev(img, mi, si, inside);
+  cv::meanStdDev(img, mo, so, outside);
+  double d2 = 0, v = 0;
+  for (int k = 0; k < 3; ++k) d2 += (mi[k] - mo[k]) * (mi[k] - mo[k]), v += 0.5 * (si[k] * si[k] + so[k] * so[k]);
+  return std::sqrt(d2 / std::max(v, 1e-6));
+}
+
+// The colour's local mean over `mask`: Gaussian-weighted (sigma `sigmaPx`) masked average; where the mask has
+// no pixels nearby, its mean over the whole window. With `var`, also the local variance (summed over channels).
+cv::Mat localMean(const cv::Mat& f32, const cv::Mat& mask, double sigmaPx, cv::Mat* var = nullptr) {
+  cv::Mat w, num, den;
+  mask.convertTo(w, CV_32F, 1.0 / 255);
+  cv::Mat masked;
+  cv::cvtColor(w, masked, cv::COLOR_GRAY2BGR);
+  masked = masked.mul(f32);
+  cv::GaussianBlur(masked, num, cv::Size(), sigmaPx);
+  cv::GaussianBlur(w, den, cv::Size(), sigmaPx);
+  const cv::Scalar global = cv::mean(f32, mask);
+  cv::Mat out(f32.size(), CV_32FC3);
+  for (int y = 0; y < f32.rows; ++y)
+    for (int x = 0; x < f32.cols; ++x) {
+      const float d = den.at<float>(y, x);
+      const cv::Vec3f nn = num.at<cv::Vec3f>(y, x);
+      out.at<cv::Vec3f>(y, x) = d > 1e-3f ? nn / d : cv::Vec3f(float(global[0]), float(global[1]), float(global[2]));
+    }
+  if (var) {
+    const cv::Mat sq = localMean(f32.mul(f32), mask, sigmaPx);
+    *var = cv::Mat(f32.size(), CV_32F);
+    for (int y = 0; y < f32.rows; ++y)
+      for (int x = 0; x < f32.cols; ++x) {
+        const cv::Vec3f m = out.at<cv::Vec3f>(y, x), q = sq.at<cv::Vec3f>(y, x);
+        var->at<float>(y, x) = std::max(0.0f, q[0] - m[0] * m[0]) + std::max(0.0f, q[1] - m[1] * m[1]) + std::max(0.0f, q[2] - m[2] * m[2]);
+      }
+  }
+  return out;
+}
+
+// The cut's boundary placed where the image's colour is half way between the defect's and the surface's (their
+// local means just inside and just outside the cut): a graph cut resolves a blurred edge's mixed pixels toward
+// the side it started from, a pixel or so, which is several per cent of a small region's area. Pixels within
+// `zonePx` of the cut's boundary are in when their colour projects past half way from the outside mean to the
+// inside, where the two means stand apart by at least `minSeparation` of their local spread (a textured or
+// mottled defect's pixels straddle half way and would be thrown out: there the cut stands).
+// And the mask's pixels the cut left out further from its boundary (a graph cut's preference for short
+// boundaries cuts off thin tails, and a strong line across a defect, a joint, can cut it in two) come back when
+// they are unlike the surface outside the mask: their 5 x 5 mean further than `minSeparation` of the surface's
+// local spread from its local mean (a defect paler towards one end is still unlike the concrete around it).
+void snapBoundary(const cv::Mat& bgr, cv::Mat& fg, const cv::Mat& mask, int zonePx, double minSeparation) {
+  cv::Mat f32, inner, outer, ring;
+  bgr.convertTo(f32, CV_32FC3);
+  cv::erode(fg, inner, disc(zonePx));
+  cv::dilate(fg, outer, disc(zonePx));
+  cv::dilate(fg, ring, disc(3 * zonePx));
+  ring &= ~outer;
+  if (cv::countNonZero(inner) < 4 || cv::countNonZero(ring) < 4) return;
+  const cv::Mat near = outer & ~inner, leftOut = mask & ~fg & ~near;
+  const double sigma = 4.0 * zonePx;
+  cv::Mat vIn, vOut;
+  const cv::Mat mIn = localMean(f32, inner, sigma, &vIn), mOut = localMean(f32, ring, sigma, &vOut);
+  // The surface for the mask's left-out pixels: outside both the mask and the cut (the ring above can hold the
+  // very pixels in question).
+  // Judged on the colour averaged over 5 x 5 pixels (and the surface's spread in that average): one pixel's noise
+  // is too large a doubt for a tail of moderate contrast.
+  cv::Mat f5, vBg;
+  cv::blur(f32, f5, {5, 5});
+  const cv::Mat bg = ~mask & ~outer;
+  const cv::Mat mBg = cv::countNonZero(bg) >= 4 ? localMean(f5, bg, 2 * sigma, &vBg) : mOut;
+  if (vBg.empty()) vBg = vOut;
+  const float sep2 = static_cast<float>(minSeparation * minSeparation);
+  const cv::Mat before = fg.clone();
+  for (int y = 0; y < fg.rows; ++y) {
+    const uchar* nz = near.ptr<uchar>(y);
+    const uchar* lo = leftOut.ptr<uchar>(y);
+    uchar* f = fg.ptr<uchar>(y);
+    for (int x = 0; x < fg.cols; ++x) {
+      if (!nz[x] && !lo[x]) continue;
+      const cv::Vec3f c = f32.at<cv::Vec3f>(y, x), out = mOut.at<cv::Vec3f>(y, x);
+      if (lo[x]) {
+        const cv::Vec3f e = f5.at<cv::Vec3f>(y, x) - mBg.at<cv::Vec3f>(y, x);
+        if (e.dot(e) > sep2 * vBg.at<float>(y, x)) f[x] = 255;
+        continue;
+      }
+      const cv::Vec3f d = mIn.at<cv::Vec3f>(y, x) - out;
+      const float dd = d.dot(d);
+      if (dd < 1e-3f || dd < sep2 * 0.5f * (vIn.at<float>(y, x) + vOut.at<float>(y, x))) continue;
+      f[x] = (c - out).dot(d) / dd >= 0.5f ? 255 : 0;
+    }
+  }
+  // What came back must join the cut (a lone pixel of noise in the mask's margin does not).
+  cv::Mat back = fg & ~before, labels;
+  const int n = cv::connectedComponents(fg, labels, 8, CV_32S);
+  std::vector<char> keep(n, 0);
+  for (int y = 0; y < fg.rows; ++y)
+    for (int x = 0; x < fg.cols; ++x)
+      if (before.at<uchar>(y, x) && fg.at<uchar>(y, x)) keep[labels.at<int>(y, x)] = 1;
+  for (int y = 0; y < fg.rows; ++y)
+    for (int x = 0; x < fg.cols; ++x)
+      if (back.at<uchar>(y, x) && !keep[labels.at<int>(y, x)]) fg.at<uchar>(y, x) = 0;
+}
+
+// How sharply a region's outline separates the image: the colours in a band `k` px wide just inside it against
+// those just outside it (separation above).
+double edgeSeparation(const cv::Mat& bgr, const cv::Mat& region, int k) {
+  cv::Mat in, out;
+  cv::erode(region, in, disc(k), {-1, -1}, 1, cv::BORDER_CONSTANT, 0);
+  cv::dilate(region, out, disc(k));
+  return separation(bgr, region & ~in, out & ~region);
+}
+
+// Whether the cut presses on a limit of the band: the share of the pixels just inside the outer limit that are
+// in the cut, or of those just outside the core that are out of it. Where that is large the image says the mask
+// is off by more than the band.
+double pressedOuter(const cv::Mat& outer, const cv::Mat& fg) {
+  cv::Mat eroded;
+  cv::erode(outer, eroded, disc(1), {-1, -1}, 1, cv::BORDER_CONSTANT, 0);
+  const cv::Mat edge = outer & ~eroded;
+  const int n = cv::countNonZero(edge);
+  return n ? static_cast<double>(cv::countNonZero(edge & fg)) / n : 0;
+}
+double pressedCore(const cv::Mat& core, const cv::Mat& fg) {
+  cv::Mat grown;
+  cv::dilate(core, grown, disc(1));
+  const cv::Mat edge = grown & ~core;
+  const int n = cv::countNonZero(edge);
+  return n ? static_cast<double>(cv::countNonZero(edge & ~fg)) / n : 0;
+}
+
+struct Cut {
+  cv::Mat fg, core, m;  // the cut, the mask's core and the mask, at the window's working scale
+  bool hasCore = false, failed = false, pressing = false;
+};
+
+// One GrabCut of the mask with a band of `b` working pixels.
+Cut cutWithBand(const cv::Mat& img, const cv::Mat& m, int b, int iterations) {
+  Cut c;
+  c.m = m;
+  cv::Mat outer;
+  cv::dilate(m, outer, disc(b));
+  cv::erode(m, c.core, disc(b));
+  c.hasCore = cv::countNonZero(c.core) > 0;
+  cv::Mat gc(img.size(), CV_8U, cv::Scalar(cv::GC_BGD));
+  gc.setTo(cv::GC_PR_BGD, outer);
+  gc.setTo(cv::GC_PR_FGD, m);
+  if (c.hasCore) gc.setTo(cv::GC_FGD, c.core);
+  if (cv::countNonZero(gc == cv::GC_BGD) < 16) return c.failed = true, c;
+  cv::Mat bgModel, fgModel;
+  // GrabCut seeds its colour models by k-means from OpenCV's (thread-local) random generator: seeded here, so a
+  // run repeats exactly whatever ran before on this thread.
+  cv::theRNG().state = 0x9e3779b97f4a7c15ULL;
+  try {
+    cv::grabCut(img, gc, cv::Rect(), bgModel, fgModel, iterations, cv::GC_INIT_WITH_MASK);
+  } catch (const cv::Exception&) {
+    return c.failed = true, c;  // e.g. a colour model that cannot be fitted (too few distinct pixels)
+  }
+  c.fg = (gc == cv::GC_FGD) | (gc == cv::GC_PR_FGD);
+  c.pressing = (c.hasCore && pressedCore(c.core, c.fg) > 0.3) || pressedOuter(outer, c.fg) > 0.3;
+  return c;
+}
+
+// Keeps the cut's components that touch the mask's core (or the mask): a look-alike patch beyond the band is
+// not this defect.
+void keepTouching(cv::Mat& fg, const cv::Mat& anchor) {
+  cv::Mat labels;
+  const int n = cv::connectedComponents(fg, labels, 8, CV_32S);
+  std::vector<char> keep(n, 0);
+  for (int y = 0; y < fg.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const uchar* a = anchor.ptr<uchar>(y);
+    for (int x = 0; x < fg.cols; ++x)
+      if (l[x] > 0 && a[x]) keep[l[x]] = 1;
+  }
+  for (int y = 0; y < fg.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uchar* f = fg.ptr<uchar>(y);
+    for (int x = 0; x < fg.cols; ++x) f[x] = l[x] > 0 && keep[l[x]] ? 255 : 0;
+  }
+}
+
+}  // namespace
+
+RefinedRegion refineRegion(const cv::Mat& bgr, const cv::Mat& region, const cv::Rect& box, const RefineOptions& o) {
+  RefinedRegion out;
+  out.mask = region;
+  out.maskPixels = cv::countNonZero(region(box & cv::Rect(0, 0, region.cols, region.rows)));
+  if (!o.enabled) return out.reason = "off", out;
+  if (bgr.empty() || bgr.size() != region.size() || bgr.type() != CV_8UC3) return out.reason = "no colour image", out;
+  if (out.maskPixels < 16) return out.reason = "too small", out;
+  const int band0 = std::max(o.minBandPx, static_cast<int>(std::lround(o.bandFraction * bgr.cols)));
+  out.bandPx = band0;
+  const int widest = band0 << o.bandWidenings;
+  // The window: the region and three of the widest bands around it, clipped to the image.
+  cv::Rect win(box.x - 3 * widest, box.y - 3 * widest, box.width + 6 * widest, box.height + 6 * widest);
+  win &= cv::Rect(0, 0, bgr.cols, bgr.rows);
+  const double s = std::min(1.0, static_cast<double>(o.maxSidePx) / std::max(win.width, win.height));
+  cv::Mat img, m;
+  if (s < 1) {
+    cv::resize(bgr(win), img, cv::Size(), s, s, cv::INTER_AREA);
+    cv::resize(region(win), m, img.size(), 0, 0, cv::INTER_NEAREST);
+  } else {
+    img = bgr(win).clone();
+    m = region(win);
+  }
+  m = m > 0;
+  // The band widened (doubled, at most bandWidenings times) while the cut presses on the core or the outer limit.
+  Cut cut;
+  for (int k = 0, band = band0; k <= o.bandWidenings; ++k, band *= 2) {
+    cut = cutWithBand(img, m, std::max(1, static_cast<int>(std::lround(band * s))), o.iterations);
+    if (cut.failed) return out.reason = "cut failed", out;
+    if (!cut.pressing) break;
+  }
+  cv::Mat fg = cut.fg;
+  keepTouching(fg, cut.m);
+  // The cut must stand on a difference the image shows: its inside against the band just outside it.
+  cv::Mat ring;
+  cv::dilate(fg, ring, disc(std::max(1, static_cast<int>(std::lround(band0 * s)))));
+  ring &= ~fg;
+  if (separation(img, fg, ring) < o.minSeparation) return out.reason = "no contrast", out;
+  cv::Mat full;
+  if (s < 1) {
+    cv::resize(fg, full, win.size(), 0, 0, cv::INTER_LINEAR);
+    full = full >= 128;
+  } else {
+    full = fg.clone();
+  }
+  snapBoundary(bgr(win), full, region(win) > 0, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
+  // The mask stands where its own outline already sits on the edge the image shows as well as the cut's does (an
+  // exact mask is not moved by a pixel's doubt).
+  const cv::Mat maskWin = region(win) > 0;
+  const int k = std::max(2, band0 / 2);
+  if (edgeSeparation(bgr(win), full, k) < o.preferCut * edgeSeparation(bgr(win), maskWin, k))
+    return out.refinedPixels = cv::countNonZero(full), out.reason = "mask on the edge", out;
+  out.refinedPixels = cv::countNonZero(full);
+  const double ratio = static_cast<double>(out.refinedPixels) / out.maskPixels;
+  if (ratio < o.minRatio || ratio > o.maxRatio) return out.reason = "cut implausible", out;
+  cv::Mat refined = cv::Mat::zeros(region.size(), CV_8U);
+  full.copyTo(refined(win));
+  out.mask = refined;
+  out.refined = true;
+  return out;
+}
+
+}  // namespace dm::quantify
