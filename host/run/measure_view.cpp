@@ -23,10 +23,12 @@ double roundBar(double spanMm) {
 // The representative image: a crop around the region, enlarged to a readable size (the longer side about 560
 // px, at most 4x), the region's outline, and a scale bar at the view's footprint there (`mmPerPx`: surface mm
 // per image pixel at the defect; no bar when unknown), and for a crack the centre line its profiles were measured
-// on (`centreLine`, image px: one dot per profile). No figure is burned in: the report's captions give the fused
+// on (`centreLine`, image px: one dot per profile). The view's other detections in the crop (`classes`: its class
+// raster; those not touching this defect's region) are outlined thin and grey, so a neighbouring crack in the
+// picture is not taken for this one. No figure is burned in: the report's captions give the fused
 // figures, which a single view's would contradict.
 std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& region, int cls, double mmPerPx,
-                                const std::vector<cv::Point2d>& centreLine) {
+                                const std::vector<cv::Point2d>& centreLine, const cv::Mat& classes) {
   const int pad = 40;
   cv::Rect box = region.box;
   box.x -= pad, box.y -= pad, box.width += 2 * pad, box.height += 2 * pad;
@@ -36,8 +38,29 @@ std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& regi
   cv::resize(bgr(box), c, cv::Size(), s, s, s < 1 ? cv::INTER_AREA : cv::INTER_CUBIC);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(region.mask(box).clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  for (auto& ct : contours)
-    for (auto& q : ct) q = cv::Point(static_cast<int>(std::lround((q.x + 0.5) * s - 0.5)), static_cast<int>(std::lround((q.y + 0.5) * s - 0.5)));
+  auto toCrop = [&](std::vector<std::vector<cv::Point>>& cs) {
+    for (auto& ct : cs)
+      for (auto& q : ct) q = cv::Point(static_cast<int>(std::lround((q.x + 0.5) * s - 0.5)), static_cast<int>(std::lround((q.y + 0.5) * s - 0.5)));
+  };
+  toCrop(contours);
+  if (!classes.empty()) {
+    // The detections in the crop that do not touch this defect's region (its own mask, wider than a refined
+    // region, is not another one).
+    cv::Mat other = classes(box) != 0, labels;
+    const int n = cv::connectedComponents(other, labels, 8, CV_32S);
+    std::vector<char> own(n, 0);
+    const cv::Mat mine = region.mask(box);
+    for (int y = 0; y < other.rows; ++y)
+      for (int x = 0; x < other.cols; ++x)
+        if (mine.at<uchar>(y, x)) own[labels.at<int>(y, x)] = 1;
+    for (int y = 0; y < other.rows; ++y)
+      for (int x = 0; x < other.cols; ++x)
+        if (own[labels.at<int>(y, x)]) other.at<uchar>(y, x) = 0;
+    std::vector<std::vector<cv::Point>> others;
+    cv::findContours(other, others, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    toCrop(others);
+    cv::drawContours(c, others, -1, cv::Scalar(170, 170, 170), 1, cv::LINE_AA);
+  }
   const auto col = classColour(cls);
   cv::drawContours(c, contours, -1, cv::Scalar(col[2], col[1], col[0]), s >= 2 ? 2 : 1, cv::LINE_AA);
   for (const auto& q : centreLine) {
@@ -129,7 +152,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
     // The region's mean footprint: its area over its pixels (tilt included).
     if (region.pixels > 0 && m.area.value > 0) mmPerPx = std::sqrt(m.area.value / region.pixels);
   }
-  if (makeCrop) out.crop = crop(bgr, region, instance.cls, mmPerPx, centreLine);
+  if (makeCrop) out.crop = crop(bgr, region, instance.cls, mmPerPx, centreLine, *v.mask);
   out.view = std::move(mv);
   return out;
 }
