@@ -2,8 +2,9 @@
 // the defect holds a point however the plane is tilted against the voxel grid the points came from), with the
 // number of points per cell. The interior's mean count is the points' density, and the area is the points over
 // it: unbiased at the outline (a cell there holds as many points as it is covered) and at any tilt; the outline
-// (cells at least half full, closed by one cell) is concave where the defect is. The minimum size measures an area on it, the IFC body of an area defect is drawn from it, and an
-// area defect that every view cuts is measured on it.
+// (cells at least half full, closed by one cell) is concave where the defect is. The minimum size measures an
+// area on it, the IFC body of an area defect is drawn from it, and an area defect that every view cuts is
+// measured on it.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "mask_components.h"
+
 namespace dm::quantify {
 
 namespace {
@@ -104,15 +106,7 @@ void snapBoundary(const cv::Mat& bgr, cv::Mat& fg, const cv::Mat& mask, int zone
     }
   }
   // What came back must join the cut (a lone pixel of noise in the mask's margin does not).
-  cv::Mat back = fg & ~before, labels;
-  const int n = cv::connectedComponents(fg, labels, 8, CV_32S);
-  std::vector<char> keep(n, 0);
-  for (int y = 0; y < fg.rows; ++y)
-    for (int x = 0; x < fg.cols; ++x)
-      if (before.at<uchar>(y, x) && fg.at<uchar>(y, x)) keep[labels.at<int>(y, x)] = 1;
-  for (int y = 0; y < fg.rows; ++y)
-    for (int x = 0; x < fg.cols; ++x)
-      if (back.at<uchar>(y, x) && !keep[labels.at<int>(y, x)]) fg.at<uchar>(y, x) = 0;
+  fg = componentsTouching(fg, before);
 }
 
 // How sharply a region's outline separates the image: the colours in a band `k` px wide just inside it against
@@ -143,14 +137,13 @@ double pressedCore(const cv::Mat& core, const cv::Mat& fg) {
 }
 
 struct Cut {
-  cv::Mat fg, core, m;  // the cut, the mask's core and the mask, at the window's working scale
+  cv::Mat fg, core;  // the cut and the mask's core, at the window's working scale
   bool hasCore = false, failed = false, pressing = false;
 };
 
 // One GrabCut of the mask with a band of `b` working pixels.
 Cut cutWithBand(const cv::Mat& img, const cv::Mat& m, int b, int iterations) {
   Cut c;
-  c.m = m;
   cv::Mat outer;
   cv::dilate(m, outer, disc(b));
   cv::erode(m, c.core, disc(b));
@@ -172,25 +165,6 @@ Cut cutWithBand(const cv::Mat& img, const cv::Mat& m, int b, int iterations) {
   c.fg = (gc == cv::GC_FGD) | (gc == cv::GC_PR_FGD);
   c.pressing = (c.hasCore && pressedCore(c.core, c.fg) > 0.3) || pressedOuter(outer, c.fg) > 0.3;
   return c;
-}
-
-// Keeps the cut's components that touch the mask's core (or the mask): a look-alike patch beyond the band is
-// not this defect.
-void keepTouching(cv::Mat& fg, const cv::Mat& anchor) {
-  cv::Mat labels;
-  const int n = cv::connectedComponents(fg, labels, 8, CV_32S);
-  std::vector<char> keep(n, 0);
-  for (int y = 0; y < fg.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const uchar* a = anchor.ptr<uchar>(y);
-    for (int x = 0; x < fg.cols; ++x)
-      if (l[x] > 0 && a[x]) keep[l[x]] = 1;
-  }
-  for (int y = 0; y < fg.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    uchar* f = fg.ptr<uchar>(y);
-    for (int x = 0; x < fg.cols; ++x) f[x] = l[x] > 0 && keep[l[x]] ? 255 : 0;
-  }
 }
 
 }  // namespace
@@ -225,8 +199,8 @@ RefinedRegion refineRegion(const cv::Mat& bgr, const cv::Mat& region, const cv::
     if (cut.failed) return out.reason = "cut failed", out;
     if (!cut.pressing) break;
   }
-  cv::Mat fg = cut.fg;
-  keepTouching(fg, cut.m);
+  // The cut's components joined to the mask: a look-alike patch beyond the band is not this defect.
+  const cv::Mat fg = componentsTouching(cut.fg, m);
   // The cut must stand on a difference the image shows: its inside against the band just outside it.
   cv::Mat ring;
   cv::dilate(fg, ring, disc(std::max(1, static_cast<int>(std::lround(band0 * s)))));
@@ -239,13 +213,13 @@ RefinedRegion refineRegion(const cv::Mat& bgr, const cv::Mat& region, const cv::
   } else {
     full = fg.clone();
   }
-  snapBoundary(bgr(win), full, region(win) > 0, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
+  const cv::Mat maskWin = region(win) > 0;
+  snapBoundary(bgr(win), full, maskWin, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
   // The mask stands where its own outline already sits on the edge the image shows as well as the cut's does (an
   // exact mask is not moved by a pixel's doubt).
-  const cv::Mat maskWin = region(win) > 0;
   const int k = std::max(2, band0 / 2);
   if (edgeSeparation(bgr(win), full, k) < o.preferCut * edgeSeparation(bgr(win), maskWin, k))
-    return out.refinedPixels = cv::countNonZero(full), out.reason = "mask on the edge", out;
+    return out.refinedPixels = cv::countNonZero(full), out.confirmed = true, out.reason = "mask on the edge", out;
   out.refinedPixels = cv::countNonZero(full);
   const double ratio = static_cast<double>(out.refinedPixels) / out.maskPixels;
   if (ratio < o.minRatio || ratio > o.maxRatio) return out.reason = "cut implausible", out;

@@ -32,6 +32,7 @@ struct RefineOptions {
 struct RefinedRegion {
   cv::Mat mask;      // CV_8U, 255 inside, the image's size: the refined region, or the mask when not refined
   bool refined = false;
+  bool confirmed = false;  // not refined because the mask's outline already sits on the image's edge
   int maskPixels = 0, refinedPixels = 0;  // the mask's and the cut's (refinedPixels 0 when no cut was made)
   std::string reason;                     // why the mask stands, when it does
   int bandPx = 0;                         // the band tried first (the mask's expected error), 0 when none was

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "cluster/min_size.h"
+#include "cluster/plane_raster.h"
 #include "core/classes.h"
 #include "quantify/crack_points.h"
 
@@ -34,17 +34,13 @@ void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts
 }
 
 // An area defect's area from its points beside the images' (and instead of them when every view cuts the defect
-// and its points cover more than the views do by more than both uncertainties): the cells of a voxel grid on its
-// plane that hold a point. Its uncertainty: half a cell all round the outline (about 4 sqrt(N) cells for N) and
-// 5 % for the gaps the vote leaves where few views agree.
+// and its points cover more than the views do by more than both uncertainties): their density on its plane
+// (cluster/plane_raster.h). Its uncertainty: half a voxel all round an outline of about 4 sqrt(area), and 5 % for
+// the gaps the vote leaves where few views agree.
 void pointArea(quantify::DefectRecord& r, const cluster::Instance& ci, const quantify::InstancePoints& pts, double voxelMm,
                bool wholeInAView) {
-  cluster::Instance own = ci;
-  own.points.resize(pts.points.size());
-  for (std::size_t i = 0; i < own.points.size(); ++i) own.points[i] = static_cast<std::uint32_t>(i);
-  const double a = cluster::coveredAreaMm2(pts.points, own, voxelMm);
-  const double cells = a / (voxelMm * voxelMm);
-  const double u = std::hypot(2 * std::sqrt(cells) * voxelMm * voxelMm, 0.05 * a);
+  const double a = cluster::planeRaster(pts.points, nullptr, ci.centroid, ci.axes.col(0), ci.axes.col(1), voxelMm).area();
+  const double u = std::hypot(2 * std::sqrt(a) * voxelMm, 0.05 * a);
   r.values.push_back({"area_points_mm2", a, u, "mm2"});
   r.areaSource = "image";
   const auto* image = r.find("area_mm2");

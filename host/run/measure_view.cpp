@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "quantify/area.h"
+#include "quantify/mask_components.h"
 #include "core/classes.h"
 
 namespace dm::run {
@@ -46,16 +47,8 @@ std::vector<unsigned char> crop(const cv::Mat& bgr, const quantify::Region& regi
   if (!classes.empty()) {
     // The detections in the crop that do not touch this defect's region (its own mask, wider than a refined
     // region, is not another one).
-    cv::Mat other = classes(box) != 0, labels;
-    const int n = cv::connectedComponents(other, labels, 8, CV_32S);
-    std::vector<char> own(n, 0);
-    const cv::Mat mine = region.mask(box);
-    for (int y = 0; y < other.rows; ++y)
-      for (int x = 0; x < other.cols; ++x)
-        if (mine.at<uchar>(y, x)) own[labels.at<int>(y, x)] = 1;
-    for (int y = 0; y < other.rows; ++y)
-      for (int x = 0; x < other.cols; ++x)
-        if (own[labels.at<int>(y, x)]) other.at<uchar>(y, x) = 0;
+    const cv::Mat detected = classes(box) != 0;
+    cv::Mat other = detected & ~quantify::componentsTouching(detected, region.mask(box));
     std::vector<std::vector<cv::Point>> others;
     cv::findContours(other, others, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
     toCrop(others);
@@ -143,7 +136,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
     auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
     // A mask the image could not check (it does not show the defect apart, or the cut was implausible) is good
     // to about the band a model's outline errs by: that much all round its outline goes into its uncertainty.
-    if (!r.refined && r.bandPx > 0 && region.pixels > 0 && r.reason != "mask on the edge") {
+    if (!r.refined && !r.confirmed && r.bandPx > 0 && region.pixels > 0) {
       const double boundary = m.perimeterPx * r.bandPx * m.area.value / region.pixels;
       m.area.uncertainty = std::hypot(m.area.uncertainty, boundary);
       m.areaScaleMap.uncertainty = std::hypot(m.areaScaleMap.uncertainty, boundary);

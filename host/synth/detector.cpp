@@ -61,7 +61,7 @@ std::optional<cv::Point2f> visibleAt(const World& w, const geom::Camera& cam, co
 std::vector<std::vector<cv::Point2f>> polygonsFrom(cv::Mat mask, double scale, const DetectorOptions& o,
                                                    std::mt19937_64& rng) {
   // Dilated (a model's masks are wider than thin defects), or eroded for a negative radius (a model that
-  // under-segments); an erosion that leaves nothing keeps the mask's skeleton-thin remains out.
+  // under-segments; an erosion can leave nothing of a defect thinner than twice the radius: no detection then).
   const int r = static_cast<int>(std::ceil(std::abs(o.dilatePx)));
   const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
   if (r > 0 && o.dilatePx > 0) cv::dilate(mask, mask, disc);
