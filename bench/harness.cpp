@@ -13,10 +13,22 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
+bool Options::selects(const std::string& kernel) const {
+  if (filter.empty() || kernel == "copy") return true;
+  std::size_t from = 0;
+  while (from <= filter.size()) {
+    const std::size_t comma = std::min(filter.find(',', from), filter.size());
+    const std::string part = filter.substr(from, comma - from);
+    if (!part.empty() && kernel.find(part) != std::string::npos) return true;
+    from = comma + 1;
+  }
+  return false;
+}
+
 std::vector<Row> runCases(const std::vector<Case>& cases, const Options& options) {
   std::vector<Row> rows;
   for (const Case& c : cases) {
-    if (!options.filter.empty() && c.kernel.find(options.filter) == std::string::npos) continue;
+    if (!options.selects(c.kernel)) continue;
     std::fprintf(stderr, "bench: %s %s\n", c.kernel.c_str(), c.size.c_str());
     Row r{c.kernel, c.size, "", c.peerName, c.bytes};
     r.verdict = c.verify();  // also warms up the pipeline (compiled at the first dispatch on lavapipe)

@@ -38,7 +38,10 @@ struct Row {
 
 struct Options {
   int reps = 5;
-  std::string filter;  // substring of the kernel name
+  std::string filter;  // comma-separated substrings of kernel names; empty: every kernel
+  // Whether the kernel named `kernel` runs: the filter is empty or one of its parts is in the name.
+  // The copy kernel, the roof of the 'of copy' column, runs whenever the kernel table does.
+  bool selects(const std::string& kernel) const;
 };
 
 double median(std::vector<double> v);

@@ -24,7 +24,7 @@ int kernelSection(engine::Context& ctx, const bench::Options& opt, nlohmann::jso
   std::vector<bench::Case> cases;
   for (auto& c : bench::copyCases(ctx)) cases.push_back(std::move(c));
   for (auto& c : bench::areaIntegrateCases(ctx)) cases.push_back(std::move(c));
-  if (opt.filter.empty() || std::string("depth_warp scale_map").find(opt.filter) != std::string::npos)
+  if (opt.selects("depth_warp") || opt.selects("scale_map"))
     for (auto& c : bench::scaleCases(ctx)) cases.push_back(std::move(c));
   const auto rows = bench::runCases(cases, opt);
   roof = 0;  // the copy kernel's best GB/s in this run
@@ -223,7 +223,8 @@ int main(int argc, char** argv) {
   std::string device, jsonPath;
   app.add_option("--device", device, "device spec: auto, gpu, lavapipe, or an index");
   app.add_option("--reps", opt.reps, "repetitions per case (median reported)")->check(CLI::PositiveNumber);
-  app.add_option("--filter", opt.filter, "only kernels whose name contains this");
+  app.add_option("--filter", opt.filter,
+                 "only kernels whose name contains one of these comma-separated parts (copy, the roof, always runs)");
   app.add_option("--json", jsonPath, "also write the rows as JSON to this file");
   std::vector<std::size_t> clusterSizes{100000, 1000000};
   std::vector<std::size_t> votePoints{100000, 1000000, 1000000}, voteViews{100, 100, 700};
@@ -250,14 +251,14 @@ int main(int argc, char** argv) {
     if (!pipelineOnly) {
       // First: the clustering cases measure memory in forked children, and libgomp does not survive a fork
       // once its thread pool is running (the later cases start it).
-      if (opt.filter.empty() || std::string("cluster").find(opt.filter) != std::string::npos)
+      if (opt.selects("cluster"))
         clusterSection(clusterSizes, j);
       engine::ContextOptions co;
       co.device = device;
       engine::Context ctx(co);
       double roof = 0;
       bad += kernelSection(ctx, opt, j, roof);
-      if (opt.filter.empty() || std::string("project_vote").find(opt.filter) != std::string::npos) {
+      if (opt.selects("project_vote")) {
         if (votePoints.size() != voteViews.size())
           throw std::invalid_argument("--vote-points and --vote-views need the same count");
         bad += voteSection(ctx, votePoints, voteViews, voteRefAll, roof, j);

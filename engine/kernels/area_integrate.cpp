@@ -32,7 +32,9 @@ AreaIntegrate::AreaIntegrate(Context& ctx)
       pipeline_(ctx, spec(local_)),
       dummy_(ctx, 16, MemoryKind::Device, "area-dummy-labels") {}
 
-double AreaIntegrate::sumTolerance() const { return (AREA_ITEMS_PER_THREAD + local_) * std::ldexp(1.0, -24); }
+double AreaIntegrate::sumTolerance() const {
+  return (AREA_ITEMS_PER_THREAD * AREA_QUAD + local_) * std::ldexp(1.0, -24);
+}
 
 Buffer rasterBuffer(Context& ctx, std::span<const std::uint16_t> raster, const std::string& name) {
   const VkDeviceSize bytes = std::max<VkDeviceSize>((raster.size_bytes() + 3) / 4 * 4, 16);
@@ -62,10 +64,11 @@ AreaResult AreaIntegrate::run(const Buffer& map, const Buffer& raster, const Buf
                       std::to_string(height));
 
   const DeviceLimits& lim = ctx_.limits();
-  const std::uint64_t block = static_cast<std::uint64_t>(local_) * AREA_ITEMS_PER_THREAD;
+  const std::uint64_t block = static_cast<std::uint64_t>(local_) * AREA_ITEMS_PER_THREAD * AREA_QUAD;  // pixels
   const std::uint64_t align = lim.minStorageBufferOffsetAlignment;
-  // Chunk starts: whole blocks, and aligned byte offsets for the 4-byte and the 2-byte bindings.
-  std::uint64_t granule = lcm64(block, align / std::gcd<std::uint64_t>(align, 4));
+  // Chunk starts: whole quads, and aligned byte offsets for the 4-byte and the 2-byte bindings. A chunk's last
+  // work group may be partial; each chunk has its own groups.
+  std::uint64_t granule = lcm64(AREA_QUAD, align / std::gcd<std::uint64_t>(align, 4));
   granule = lcm64(granule, lcm64(align / std::gcd<std::uint64_t>(align, 2), 2));
   const auto parts = chunks(pixels, 4, granule, lim);
 
@@ -89,6 +92,7 @@ AreaResult AreaIntegrate::run(const Buffer& map, const Buffer& raster, const Buf
     p.label_id = query.label;
     p.groups_x = grid.x;
     p.partial_first = static_cast<std::uint32_t>(partialFirst);
+    p.inv_width = 1.0f / static_cast<float>(width);
     const VkDeviceSize rasterOffset = c.first * 2;
     const VkDeviceSize rasterRange = std::min<VkDeviceSize>((c.count * 2 + 3) / 4 * 4, raster.size() - rasterOffset);
     const Binding labelBinding = labels ? Binding{labels, c.first * 4, c.count * 4} : Binding{&dummy_};

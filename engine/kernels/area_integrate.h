@@ -2,10 +2,10 @@
 // kernels-ref/area_integrate.h). Images larger than the storage-buffer range are integrated in chunks.
 //
 // Agreement with the reference: count, validCount and the bounding box are exact. The sum is float inside
-// a work group and double across groups. Inside a group a value passes through at most ITEMS sequential
-// additions in its thread, then at most (subgroup size - 1) in subgroupAdd (its order is the driver's) and
-// (number of subgroups - 1) when thread 0 adds the subgroups: at most ITEMS + local size additions, each
-// rounding by at most 2^-24 of a partial sum bounded by Σ|value|. So |gpu - ref| <= (ITEMS + local size)
+// a work group and double across groups. Inside a group a value passes through at most ITEMS * QUAD
+// sequential additions in its thread, then at most (subgroup size - 1) in subgroupAdd (its order is the driver's) and
+// (number of subgroups - 1) when thread 0 adds the subgroups: at most ITEMS * QUAD + local size additions, each
+// rounding by at most 2^-24 of a partial sum bounded by Σ|value|. So |gpu - ref| <= (ITEMS * QUAD + local size)
 // * 2^-24 * Σ|value| over the region, on any subgroup size.
 #pragma once
 #include <cstdint>

@@ -6,9 +6,10 @@
 // Layout: images are row-major, pixel p = y * width + x. A dispatch covers the chunk of pixels
 // [chunk_first, chunk_first + chunk_count) of the image; its buffers are bound at that chunk's offset so an
 // image larger than the device's storage-buffer range is integrated in several dispatches.
-// Each work group reduces AREA_ITEMS_PER_THREAD * local_size consecutive pixels of the chunk into one
-// AreaPartial (per thread, then subgroup operations, then the subgroups in order); the host adds the
-// partials in double, in group order. Deterministic on a given device.
+// Each work group reduces AREA_ITEMS_PER_THREAD * local_size consecutive quads (4 pixels each, AREA_QUAD) of
+// the chunk into one AreaPartial (per thread, then subgroup operations, then the subgroups in order); the
+// host adds the partials in double, in group order. Deterministic on a given device. chunk_first is a
+// multiple of 4, so a quad's map, raster and label words are 16-, 8- and 16-byte aligned.
 // Map values that are not finite (NaN, ±inf: no measurement at that pixel) are left out of the sum and
 // counted as invalid; they still count as region pixels and in the bounding box.
 #ifndef DEFECTMAP_IFACE_AREA_INTEGRATE_H
@@ -22,17 +23,19 @@ DM_CONST uint AREA_BIND_LABELS = 2u;    // int[pixels]: region labels (any buffe
 DM_CONST uint AREA_BIND_PARTIALS = 3u;  // AreaPartial[groups]: one per work group, written
 DM_CONST uint AREA_BINDING_COUNT = 4u;
 DM_CONST uint AREA_LOCAL_SIZE_DEFAULT = 256u;
-DM_CONST uint AREA_ITEMS_PER_THREAD = 32u;
+DM_CONST uint AREA_ITEMS_PER_THREAD = 64u;  // quads per thread
+DM_CONST uint AREA_QUAD = 4u;               // pixels per quad
 
 struct AreaParams {
   uint width;        // image width (pixels), for the bounding box
-  uint chunk_first;  // linear index of the chunk's first pixel; even, so raster words align
+  uint chunk_first;  // linear index of the chunk's first pixel; a multiple of AREA_QUAD
   uint chunk_count;  // pixels in this chunk
   uint class_mask;   // a pixel is in the region when (bitmask & class_mask) != 0
   uint use_labels;   // 0: labels ignored; 1: also require label == label_id
   int label_id;
   uint groups_x;       // work groups per row of the dispatch grid (group = y * groups_x + x)
   uint partial_first;  // index of this chunk's first partial in the partials buffer
+  float inv_width;     // 1 / width, to find a pixel's row without an integer division
 };
 
 // Per work group. Empty groups have count == 0, min = 0x7fffffff, max = -1.
@@ -75,7 +78,7 @@ struct AreaResult {
 }  // namespace dm::iface
 
 static_assert(sizeof(dm::iface::AreaParams) <= dm::iface::MAX_PUSH_BYTES);
-static_assert(sizeof(dm::iface::AreaParams) == 32);
+static_assert(sizeof(dm::iface::AreaParams) == 36);
 static_assert(sizeof(dm::iface::AreaPartial) == 32);
 #endif
 #endif

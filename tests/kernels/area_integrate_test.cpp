@@ -1,6 +1,6 @@
 // area_integrate: GPU wrapper against the reference twin on seeded, awkward inputs.
 // Tolerance (see engine/kernels/area_integrate.h): counts and bounding boxes exact; the sum within
-// (ITEMS + log2(local size)) * 2^-24 * Σ|value| — each float addition inside a work group rounds once,
+// (ITEMS * QUAD + local size) * 2^-24 * Σ|value| — each float addition inside a work group rounds once,
 // and the work groups' partials are added in double on the host.
 #include "engine/kernels/area_integrate.h"
 
@@ -44,7 +44,10 @@ void checkAgainstRef(engine::AreaIntegrate& gpu, const test::RandomAreaImage& im
 TEST_CASE("area_integrate matches the reference on odd sizes, holes and every class bit", "[kernels][area]") {
   engine::Context& ctx = test::gpu();
   engine::AreaIntegrate gpu(ctx);
-  const auto [w, h] = GENERATE(std::pair<unsigned, unsigned>{1, 1}, std::pair<unsigned, unsigned>{13, 7},
+  // Widths under a quad (1-3) and not a multiple of it (5, 13, 1023), so quads run over rows' ends.
+  const auto [w, h] = GENERATE(std::pair<unsigned, unsigned>{1, 1}, std::pair<unsigned, unsigned>{2, 9},
+                               std::pair<unsigned, unsigned>{3, 11}, std::pair<unsigned, unsigned>{5, 3},
+                               std::pair<unsigned, unsigned>{13, 7},
                                std::pair<unsigned, unsigned>{1023, 769}, std::pair<unsigned, unsigned>{4096, 2160});
   const auto im = test::randomAreaImage(w, h, 1000 + w, 0.03, 0.3, 5);
   for (unsigned c = 0; c < 9; ++c) checkAgainstRef(gpu, im, {static_cast<std::uint16_t>(1u << c)});
