@@ -142,7 +142,7 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
     Case map;
     map.kernel = "scale_map";
     map.size = std::to_string(w) + "x" + std::to_string(h);
-    map.bytes = pixels * (4.0 * 5 + 8 + 12);  // depth read ~5 times, rays, three outputs
+    map.bytes = pixels * (4.0 + 8 + 12);  // must move: depth and rays read once, three outputs written
     map.verify = [s, &ctx, pixels] {
       s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, s->sp);
       const auto r = ref::scaleMap(s->sp, s->refDepth, s->rgbRays);

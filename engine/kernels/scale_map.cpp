@@ -26,7 +26,13 @@ void ScaleMap::run(const Buffer& depth, const Buffer& rays, const ScaleMapParams
   for (Buffer* b : {&sx_, &sy_, &area_})
     if (!*b || b->size() != std::max<std::uint64_t>(n * 4, 16))
       *b = Buffer(ctx_, std::max<std::uint64_t>(n * 4, 16), MemoryKind::Device, "scale-map");
-  const GroupGrid g = groupGrid((n + local_ - 1) / local_, ctx_.limits());
+  // One thread per block of a lattice (see shaders/scale_map.comp).
+  const std::uint64_t k = std::max(params.step, 1u);
+  const std::uint64_t blocks = (((params.width + k - 1) / k + SM_BLOCK_COLS - 1) / SM_BLOCK_COLS) *
+                               (((params.height + k - 1) / k + SM_BLOCK_ROWS - 1) / SM_BLOCK_ROWS);
+  const std::uint64_t threads = k * k * blocks;
+  if (threads > 0xffffffffull) throw EngineError("scale_map: step " + std::to_string(k) + " too large for the image");
+  const GroupGrid g = groupGrid((threads + local_ - 1) / local_, ctx_.limits());
   ScaleMapParams p = params;
   p.groups_x = g.x;
   Recorder rec(ctx_, true);

@@ -142,8 +142,12 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
   engine::ScaleMap gpu(ctx);
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(0, 1);
-  for (auto [w, h, distorted] : {std::tuple{1, 1, 0u}, std::tuple{13, 7, 0u}, std::tuple{321, 203, 0u},
-                                  std::tuple{13, 7, 1u}, std::tuple{321, 203, 1u}}) {
+  // Steps that divide the sides and do not, and one wider than the small images: the kernel works on
+  // lattices of pixels `step` apart, in blocks, so partial blocks and phases with fewer columns occur.
+  for (auto [w, h, distorted, step] :
+       {std::tuple{1, 1, 0u, 2u}, std::tuple{13, 7, 0u, 2u}, std::tuple{321, 203, 0u, 1u}, std::tuple{13, 7, 1u, 2u},
+        std::tuple{321, 203, 1u, 1u}, std::tuple{13, 7, 0u, 18u}, std::tuple{321, 203, 1u, 5u},
+        std::tuple{322, 97, 0u, 18u}, std::tuple{64, 64, 1u, 4u}}) {
     geom::Camera cam = geom::Camera::fromFov(w, h, 70, 50);
     if (distorted) cam.dist = {-0.12, 0.05, 0.001, -0.002, 0, 0, 0, 0};
     auto rays = scale::rayMap(cam);
@@ -163,7 +167,7 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
                                   20,
                                   0.03f,
                                   0,
-                                  static_cast<std::uint32_t>(1 + w % 3),
+                                  step,
                                   distorted};
     engine::Buffer d = engine::deviceBufferFrom<float>(ctx, depth, "depth");
     engine::Buffer r = engine::deviceBufferFrom<vec2>(ctx, rays, "rays");
@@ -174,7 +178,7 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
     engine::download(ctx, gpu.sx(), sx.data(), n * 4);
     engine::download(ctx, gpu.sy(), sy.data(), n * 4);
     engine::download(ctx, gpu.area(), area.data(), n * 4);
-    INFO(w << "x" << h << (distorted ? " distorted" : ""));
+    INFO(w << "x" << h << (distorted ? " distorted" : "") << " step " << step);
     for (std::size_t i = 0; i < n; ++i) {
       CHECK(std::isnan(sx[i]) == std::isnan(ref.sx[i]));
       CHECK(std::isnan(area[i]) == std::isnan(ref.area[i]));
