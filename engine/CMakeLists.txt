@@ -8,6 +8,7 @@ add_library(defectmap_engine STATIC
   pipeline.cpp
   recorder.cpp
   grid.cpp
+  kernels_fingerprint.cpp
   kernels/area_integrate.cpp
   kernels/copy.cpp
   kernels/depth_warp.cpp

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/version.h"
+#include "engine/kernels_fingerprint.h"
 #include "engine/context.h"
 #include "engine/device_choice.h"
 #include "engine/error.h"
@@ -111,7 +112,7 @@ AutoDecision decideAuto() {
   const char* validation = std::getenv("DEFECTMAP_VALIDATION");
   const bool validated = validation && *validation && std::string(validation) != "0";  // as the engine reads it
   const std::string key = d.name + " | " + d.driverName + " " + d.driverInfo + " | " + std::to_string(cores) + " cores | " +
-                          projectVersion() + (validated ? " | validation" : "");
+                          projectVersion() + " | kernels " + engine::kernelsFingerprint() + (validated ? " | validation" : "");
   const std::string file = cacheFile();
   auto decision = [&](double refSeconds, double devSeconds, const std::string& when) {
     const bool ref = refSeconds < devSeconds;

@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "engine/context.h"
+#include "engine/kernels_fingerprint.h"
 #include "support/gpu.h"
 
 using namespace dm;
@@ -49,6 +50,12 @@ TEST_CASE("auto: the probe's decision is measured once, remembered and followed"
   const std::string key = file["entries"].begin().key();
   const json j = file["entries"].begin().value();
   CHECK(key.find(devices[0].name) != std::string::npos);
+  // A changed kernel is measured again: the key carries the kernels' fingerprint.
+  const std::string fingerprint = engine::kernelsFingerprint();
+  CHECK(fingerprint.size() == 16);
+  CHECK(fingerprint.find_first_not_of("0123456789abcdef") == std::string::npos);
+  CHECK(fingerprint == engine::kernelsFingerprint());
+  CHECK(key.find("kernels " + fingerprint) != std::string::npos);
   CHECK(j["reference_s"].get<double>() > 0);
   CHECK(j["device_s"].get<double>() > 0);
   CHECK((first.spec == "ref") == (j["reference_s"].get<double>() < j["device_s"].get<double>()));
