@@ -20,6 +20,9 @@ layout(push_constant) uniform Push { ScaleMapParams p; };
 // subgroup size) or lattice rows next to one another.
 const uint COLS = SM_BLOCK_COLS;
 const uint ROWS = SM_BLOCK_ROWS;
+// The Row below holds exactly 4 columns, written out; another SM_BLOCK_COLS fails to compile here (an array
+// of negative size) rather than leaving columns unwritten.
+shared float block_cols_must_be_4[COLS == 4u ? 1 : -1];
 
 float nan_value() { return uintBitsToFloat(0x7fc00000u); }
 

@@ -16,10 +16,10 @@
 #include <vector>
 
 #include "core/version.h"
-#include "engine/kernels_fingerprint.h"
 #include "engine/context.h"
 #include "engine/device_choice.h"
 #include "engine/error.h"
+#include "engine/kernels_fingerprint.h"
 #include "geom/pose.h"
 #include "io/atomic_write.h"
 #include "scale/align.h"

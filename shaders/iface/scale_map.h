@@ -21,7 +21,7 @@ DM_CONST uint SM_BIND_AREA = 4u;   // float[W*H]
 DM_CONST uint SM_BINDING_COUNT = 5u;
 DM_CONST uint SM_LOCAL_SIZE_DEFAULT = 128u;
 // Each thread computes a block of one lattice of pixels `step` apart (see scale_map.comp): this many
-// lattice columns by rows.
+// lattice columns (the shader's row is written for 4) by rows.
 DM_CONST uint SM_BLOCK_COLS = 4u;
 DM_CONST uint SM_BLOCK_ROWS = 16u;
 
