@@ -39,6 +39,7 @@ add_library(defectmap_host STATIC
   quantify/surface_sampler.cpp
   quantify/skeleton.cpp
   quantify/crack_profile.cpp
+  quantify/bar_fit.cpp
   quantify/crack.cpp
   quantify/crack_width.cpp
   quantify/crack_points.cpp

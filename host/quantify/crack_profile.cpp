@@ -199,40 +199,4 @@ std::optional<CrackProfile> measureAt(const ProfileSamples& p, double offset, do
   return out;
 }
 
-std::optional<Plateau> plateauOf(const CrackProfile& p) {
-  const double fw = p.fwhmPx;
-  if (fw < 4 || p.s.size() < 8) return std::nullopt;
-  double sum = 0;
-  int n = 0;
-  for (std::size_t i = 0; i < p.s.size(); ++i)
-    if (std::abs(p.s[i]) <= fw / 6) sum += 1 - p.v[i], ++n;
-  if (n < 2) return std::nullopt;
-  Plateau pl;
-  pl.depth = sum / n;
-  pl.widthPx = fw;
-  if (!(pl.depth > 0.05)) return std::nullopt;
-  // Each edge: where the deficit falls through 90 % and 10 % of the depth, walking outwards from the middle.
-  double rises = 0;
-  int edges = 0;
-  for (int side = -1; side <= 1; side += 2) {
-    double at90 = NAN, at10 = NAN;
-    std::vector<std::pair<double, double>> pts;
-    for (std::size_t i = 0; i < p.s.size(); ++i)
-      if (side * p.s[i] >= 0) pts.push_back({std::abs(p.s[i]), 1 - p.v[i]});
-    std::sort(pts.begin(), pts.end());
-    for (std::size_t k = 1; k < pts.size(); ++k) {
-      const auto cross = [&](double level) {
-        const double a = pts[k - 1].second, b = pts[k].second;
-        return a >= level && b < level ? pts[k - 1].first + (a - level) / (a - b) * (pts[k].first - pts[k - 1].first) : NAN;
-      };
-      if (std::isnan(at90)) at90 = cross(0.9 * pl.depth);
-      if (!std::isnan(at90) && std::isnan(at10)) at10 = cross(0.1 * pl.depth);
-    }
-    if (std::isfinite(at90) && std::isfinite(at10) && at10 > at90) rises += (at10 - at90) / 2.563, ++edges;
-  }
-  if (edges == 0) return std::nullopt;
-  pl.blurPx = rises / edges;
-  return pl;
-}
-
 }  // namespace dm::quantify

@@ -3,8 +3,8 @@
 // C = 1 - rho over w, and the camera blurs that bar: in linear light, with Phi the normal CDF,
 //   I(s) = B(s) (1 - C [Phi((s - x0 + w/2) / sigma) - Phi((s - x0 - w/2) / sigma)])
 // for s across the crack (px) and sigma the optics' and the pixel's blur. The deficit integral
-// D = Integral (B - I) / B ds = C w does not depend on the blur; where the crack is several blurs wide its flat
-// middle shows C and its edges' rise sigma (plateauOf). The mask says where to look (the window across the
+// D = Integral (B - I) / B ds = C w does not depend on the blur; C and w apart, and sigma, come from the model
+// fitted to a stack of profiles (bar_fit.h). The mask says where to look (the window across the
 // crack); the background and the crack's darkest line are found in the profile itself.
 #pragma once
 #include <Eigen/Core>
@@ -72,15 +72,5 @@ std::optional<CrackProfile> measureAt(const ProfileSamples& samples, double offs
                                       const ProfileOptions& options = {});
 // How far beyond a crack's edge its blurred image still reaches (px): three of the widest blur expected, and one.
 double blurMarginPx(const ProfileOptions& options = {});
-
-// Where the crack is resolved (several blurs wide), what its profile shows directly: the deficit on its flat
-// middle (the contrast, short of it by the blur's leak from the edges) and the blur from its edges' rise
-// (10 % to 90 % of that depth spans 2.563 sigma). nullopt where the profile shows no flat middle.
-struct Plateau {
-  double depth = 0;   // mean deficit over the middle third of the half-depth width
-  double blurPx = 0;  // from the two edges
-  double widthPx = 0; // the half-depth width
-};
-std::optional<Plateau> plateauOf(const CrackProfile& profile);
 
 }  // namespace dm::quantify

@@ -14,54 +14,95 @@ namespace {
 
 using Eigen::Vector3d;
 
-constexpr double kCellMm = 5;       // fusion cells on the crack's surface
-constexpr double kResolvedPx = 8;   // half-depth width of a profile that shows its crack's flat middle
-constexpr int kMinResolved = 10;    // profiles for a crack's own contrast
+constexpr double kCellMm = 5;        // fusion cells on the crack's surface
+constexpr int kMinResolved = 3;      // resolved stretches for a crack's own contrast
+constexpr int kMinBlurStretches = 10; // wide stretches for the run's blur
 constexpr double kMinCalibrationContrast = 0.3;
 
 Vector3d toWorld(const geom::Pose& worldToCam, const Vector3d& pc) { return worldToCam.R.transpose() * (pc - worldToCam.t); }
 
-// A crack's contrast where it is resolved: in every view, the profiles that the crack, as it runs, shows at least
-// 8 px wide at half depth (chosen by the running median, not by each profile's own noisy width) and that show a
-// flat middle; each one's middle deficit corrected for the blur's leak from the edges. The median over them.
-CrackContrast contrastOf(const std::vector<CrackView>& views) {
+std::uint64_t cellKey(const Vector3d& origin, const Vector3d& u, const Vector3d& v, const Vector3d& p) {
+  const auto i = static_cast<std::int64_t>(std::floor((p - origin).dot(u) / kCellMm)) + (1 << 20);
+  const auto j = static_cast<std::int64_t>(std::floor((p - origin).dot(v) / kCellMm)) + (1 << 20);
+  return static_cast<std::uint64_t>(i) << 32 | static_cast<std::uint64_t>(j);
+}
+
+// The crack's profiles grouped per view and cell of its plane (the plane of all its profiles' centres), each
+// group stacked and fitted with the blur free.
+CrackContrast stretchesOf(const std::vector<CrackView>& views) {
   CrackContrast out;
-  struct Resolved {
-    Plateau pl;
-    double deficit;
-  };
-  std::vector<Resolved> plateaus;
+  std::vector<Vector3d> pts;
   for (const auto& v : views)
-    for (const auto& p : v.m->profiles) {
-      ++out.profiles;
-      // Wide, and dark enough for a crack: a stretch at least 8 px wide at half depth whose deficit says a
-      // contrast of 0.3 or more (a wider, fainter dip is the concrete's texture, not a crack to calibrate on).
-      if (p.profile.fwhmAlongPx < kResolvedPx || p.profile.deficitAlongPx < kMinCalibrationContrast * p.profile.fwhmAlongPx)
-        continue;
-      // And within the crack's mask: a dark blob wider than the mask (a tie hole, a pore beside the crack) is not
-      // the crack the detector drew.
-      if (p.profile.fwhmPx > p.profile.maskPx + 2) continue;
-      if (const auto pl = plateauOf(p.profile)) plateaus.push_back({*pl, p.profile.deficitPx});
+    for (const auto& p : v.m->profiles) pts.push_back(toWorld(v.pose, p.point));
+  out.profiles = static_cast<int>(pts.size());
+  if (pts.empty()) return out;
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& x : pts) mean += x;
+  mean /= pts.size();
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& x : pts) cov += (x - mean) * (x - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  out.origin = mean, out.u = es.eigenvectors().col(2), out.v = es.eigenvectors().col(1);
+  std::map<std::pair<int, std::uint64_t>, std::vector<const ViewProfile*>> groups;
+  std::size_t k = 0;
+  for (std::size_t vi = 0; vi < views.size(); ++vi)
+    for (const auto& p : views[vi].m->profiles) groups[{int(vi), cellKey(out.origin, out.u, out.v, pts[k++])}].push_back(&p);
+  for (const auto& [key, ps] : groups) {
+    Stretch st;
+    st.view = key.first, st.cell = key.second, st.profiles = static_cast<int>(ps.size());
+    std::vector<const CrackProfile*> prof;
+    std::vector<double> deficits;
+    double sv = 0, noise = 0;
+    for (const ViewProfile* p : ps) {
+      st.point += toWorld(views[st.view].pose, p->point), st.mmPerPx += p->mmPerPx;
+      prof.push_back(&p->profile), deficits.push_back(p->profile.deficitPx);
+      sv += p->profile.deficitSigmaPx * p->profile.deficitSigmaPx, noise += p->profile.noise;
     }
-  if (plateaus.empty()) return out;
-  std::vector<double> blur, c;
-  for (const auto& r : plateaus) blur.push_back(r.pl.blurPx);
-  out.blurPx = median(blur);
-  for (const auto& r : plateaus) {
-    const double ci = r.pl.depth / std::erf(r.pl.widthPx / (2 * std::sqrt(2.0) * out.blurPx));
-    // A flat middle that is really there: the width it implies (D / C) is the width seen at half depth.
-    if (ci > 0.03 && ci < 1.1 && r.pl.blurPx < 2.5 && std::abs(r.deficit / ci - r.pl.widthPx) <= 0.2 * r.pl.widthPx)
-      c.push_back(ci);
+    const double n = static_cast<double>(ps.size());
+    st.point /= n, st.mmPerPx /= n, noise /= n;
+    st.deficitMedian = median(deficits);
+    // Neighbouring profiles share texture: a third of them count as independent; a median's variance is pi/2 a mean's.
+    st.deficitSigma = std::sqrt(sv / n / std::max(1.0, n / 3.0) * (n >= 3 ? M_PI / 2 : 1.0));
+    st.fit = fitBar(stackProfiles(prof), 0, 0, noise);
+    out.stretches.push_back(std::move(st));
   }
-  if (c.empty()) return out;
-  out.contrast = median(c);
-  std::vector<double> dev;
-  for (double x : c) dev.push_back(std::abs(x - out.contrast));
-  // The median's error, and a floor for what the plateau does not see (texture in the crack, its variation).
-  out.sigma = 1.4826 * median(dev) / std::sqrt(double(c.size())) + 0.03;
-  out.shown = static_cast<int>(c.size()) >= kMinResolved && out.contrast > 0.05;
-  out.contrast = std::min(out.contrast, 1.0);
   return out;
+}
+
+// A stretch whose fit shows C and w apart, dark enough to be a crack: a wide faint dip (C under 0.3) is the
+// concrete's blotchy texture around a thin crack as often as a crack, and calibrates nothing.
+// And at least two blurs wide: a narrower bar's shape is the blur's, and the texture around a thin crack widens
+// it as easily as a wider crack would (its fit looks sure of itself, sharing that texture with its neighbours).
+// With the blur not held (no run blur measured), wide enough for its edges to show the blur too.
+bool calibrates(const Stretch& st) {
+  if (!(st.fit && st.fit->resolved() && st.fit->contrast >= kMinCalibrationContrast && st.fit->contrast < 1.2)) return false;
+  if (st.fit->blurHeld) return st.fit->width >= 2 * st.fit->blur;
+  return st.fit->width >= 2.5 * st.fit->blur && st.fit->blurSigma < 0.15 * st.fit->blur;
+}
+
+// Refit with the run's blur held, then the crack's contrast from the stretches where C and w are apart: their
+// median, its error from their spread and a floor for what the fits do not see (the crack's own variation).
+void contrastOf(CrackContrast& c, const std::vector<CrackView>& views, double blur, double blurSigma) {
+  std::vector<double> cs, blurPart;
+  for (auto& st : c.stretches) {
+    if (blur > 0) {
+      std::vector<const CrackProfile*> prof;
+      double noise = 0;
+      for (const auto& p : views[st.view].m->profiles)
+        if (cellKey(c.origin, c.u, c.v, toWorld(views[st.view].pose, p.point)) == st.cell)
+          prof.push_back(&p.profile), noise += p.profile.noise;
+      st.fit = fitBar(stackProfiles(prof), blur, blurSigma, noise / std::max<std::size_t>(1, prof.size()));
+    }
+    if (calibrates(st)) cs.push_back(st.fit->contrast), blurPart.push_back(st.fit->contrastBlurSigma);
+  }
+  c.resolved = static_cast<int>(cs.size());
+  if (cs.empty()) return;
+  c.contrast = std::min(median(cs), 1.0);
+  std::vector<double> dev;
+  for (double x : cs) dev.push_back(std::abs(x - c.contrast));
+  // The blur's part is shared by every stretch: it stays whole.
+  c.sigma = std::hypot(1.4826 * median(dev) / std::sqrt(double(cs.size())) + 0.03, median(blurPart));
+  c.shown = c.resolved >= kMinResolved && c.contrast > 0.05;
 }
 
 }  // namespace
@@ -70,79 +111,64 @@ WidthCalibration calibrateWidths(const std::vector<std::vector<CrackView>>& crac
   WidthCalibration c;
   c.cracks.resize(cracks.size());
 #pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t k = 0; k < cracks.size(); ++k) c.cracks[k] = contrastOf(cracks[k]);
-  std::vector<double> shown, blurs;
+  for (std::size_t k = 0; k < cracks.size(); ++k) c.cracks[k] = stretchesOf(cracks[k]);
+  // The camera's blur: where a stretch is wide enough against it for its edges to show it (w >= 2.5 sigma, sigma
+  // known to 15 %), over every crack of the run.
+  std::vector<double> blurs;
   for (const auto& k : c.cracks)
-    if (k.shown) shown.push_back(k.contrast), blurs.push_back(k.blurPx);
-  c.blurMeasured = !blurs.empty();
-  c.blurPx = median(blurs);
+    for (const auto& st : k.stretches)
+      if (calibrates(st))
+        blurs.push_back(st.fit->blur);
+  c.blurStretches = static_cast<int>(blurs.size());
+  c.blurMeasured = c.blurStretches >= kMinBlurStretches;
+  c.blurPx = c.blurMeasured ? median(blurs) : 0;
+  // How well: the spread of the stretches' blurs (views at other distances, the profile's angle to the pixel
+  // grid), at least a tenth of it.
+  std::vector<double> dev;
+  for (double b : blurs) dev.push_back(std::abs(b - c.blurPx));
+  c.blurSigmaPx = c.blurMeasured ? std::max(1.4826 * median(dev), 0.1 * c.blurPx) : 0;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t k = 0; k < cracks.size(); ++k) contrastOf(c.cracks[k], cracks[k], c.blurPx, c.blurSigmaPx);
+  std::vector<double> shown;
+  for (const auto& k : c.cracks)
+    if (k.shown) shown.push_back(k.contrast);
   c.cracksWithContrast = static_cast<int>(shown.size());
   if (!shown.empty()) {
     c.sceneContrast = median(shown);
     std::vector<double> dev;
     for (double x : shown) dev.push_back(std::abs(x - c.sceneContrast));
-    // Few cracks say little about the spread: not less than what concrete cracks span, halved.
-    c.sceneContrastSigma = std::max(shown.size() >= 5 ? 1.4826 * median(dev) : 0.15, 0.05);
+    // Cracks of one structure differ (their depth, moisture, dust): their spread is the uncertainty of one crack's
+    // contrast taken from the others; few cracks do not show it, and then it is what concrete cracks span.
+    c.sceneContrastSigma = std::max(shown.size() >= 5 ? 1.4826 * median(dev) : 0.25, 0.05);
   }
   return c;
 }
 
 namespace {
 
-struct Sample {
-  Vector3d point;
-  double width, sigma;  // mm, random 1-sigma
-  int view;
-};
-
-struct Plane {
-  Vector3d origin, u, v;
-};
-Plane planeOf(const std::vector<Sample>& s) {
-  Vector3d mean = Vector3d::Zero();
-  for (const auto& x : s) mean += x.point;
-  mean /= s.size();
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& x : s) cov += (x.point - mean) * (x.point - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  return {mean, es.eigenvectors().col(2), es.eigenvectors().col(1)};
-}
-
-std::uint64_t cellKey(const Plane& pl, const Vector3d& p) {
-  const auto i = static_cast<std::int64_t>(std::floor((p - pl.origin).dot(pl.u) / kCellMm)) + (1 << 20);
-  const auto j = static_cast<std::int64_t>(std::floor((p - pl.origin).dot(pl.v) / kCellMm)) + (1 << 20);
-  return static_cast<std::uint64_t>(i) << 32 | static_cast<std::uint64_t>(j);
-}
-
 struct Cell {
-  double width = 0, var = 0;
-  double i = 0, j = 0;  // grid position
+  double width = 0, var = 0, sharedRel = 0;  // mm, its random variance, the relative error it shares with the crack
+  double i = 0, j = 0;                       // grid position
 };
 
-// Per view, per cell: the median of its profiles (a pore or a tie hole beside the crack darkens a few of them)
-// and the variance of that estimate (neighbouring profiles share texture: a third of them count as independent;
-// the median's variance is pi/2 the mean's); the views of a cell fused by inverse variance.
-std::vector<Cell> cellsOf(const std::vector<Sample>& samples, const Plane& pl, int onlyView) {
+// Per view and cell, a stretch's width (fuseWidth); the views of a cell fused by inverse variance.
+struct StretchWidth {
+  int view;
+  std::uint64_t cell;
+  double width, var, sharedRel;
+};
+std::vector<Cell> cellsOf(const std::vector<StretchWidth>& ws, int onlyView) {
   struct Acc {
-    std::vector<double> w;
-    double sv = 0;
+    double sw = 0, swx = 0, sws = 0;
   };
-  std::map<std::uint64_t, std::map<int, Acc>> acc;
-  for (const auto& s : samples) {
-    if (onlyView >= 0 && s.view != onlyView) continue;
-    Acc& a = acc[cellKey(pl, s.point)][s.view];
-    a.w.push_back(s.width), a.sv += s.sigma * s.sigma;
+  std::map<std::uint64_t, Acc> acc;
+  for (const auto& w : ws) {
+    if (onlyView >= 0 && w.view != onlyView) continue;
+    Acc& a = acc[w.cell];
+    a.sw += 1 / w.var, a.swx += w.width / w.var, a.sws += w.sharedRel / w.var;
   }
   std::vector<Cell> cells;
-  for (auto& [key, views] : acc) {
-    double sw = 0, swx = 0;
-    for (auto& [v, a] : views) {
-      const double n = static_cast<double>(a.w.size());
-      const double var = a.sv / n / std::max(1.0, n / 3.0) * (n >= 3 ? M_PI / 2 : 1.0);
-      sw += 1 / var, swx += median(a.w) / var;
-    }
-    cells.push_back({swx / sw, 1 / sw, double(key >> 32), double(key & 0xffffffffu)});
-  }
+  for (const auto& [key, a] : acc) cells.push_back({a.swx / a.sw, 1 / a.sw, a.sws / a.sw, double(key >> 32), double(key & 0xffffffffu)});
   return cells;
 }
 
@@ -152,9 +178,10 @@ struct Summary {
 };
 
 // The mean over the cells, a tenth trimmed at each end (what stays beside the crack in a few cells, a junction, a
-// tie hole, does not make its mean); `cRel`: the contrast's relative 1-sigma, shared by every cell; `scaleRel`:
-// the scale's.
-Summary summarise(std::vector<Cell> cells, double cRel, double scaleRel) {
+// tie hole, does not make its mean). Each cell's `sharedRel` (the contrast's relative 1-sigma where the crack's
+// contrast made its width) is shared by the cells, so it adds up rather than averaging away; `scaleRel`: the
+// scale's.
+Summary summarise(std::vector<Cell> cells, double scaleRel) {
   Summary s;
   if (cells.empty()) return s;
   std::vector<double> sig;
@@ -162,10 +189,13 @@ Summary summarise(std::vector<Cell> cells, double cRel, double scaleRel) {
   std::vector<Cell> sorted = cells;
   std::sort(sorted.begin(), sorted.end(), [](const Cell& a, const Cell& b) { return a.width < b.width; });
   const std::size_t cut = sorted.size() / 10;
-  double sum = 0, var = 0;
-  for (std::size_t k = cut; k + cut < sorted.size(); ++k) sum += sorted[k].width, var += sorted[k].var;
+  double sum = 0, var = 0, shared = 0;
+  for (std::size_t k = cut; k + cut < sorted.size(); ++k)
+    sum += sorted[k].width, var += sorted[k].var, shared += std::max(0.0, sorted[k].width) * sorted[k].sharedRel;
   const double n = static_cast<double>(sorted.size() - 2 * cut);
   const double mean = sum / n, m = std::max(0.0, mean);
+  shared /= n;  // mm
+  const double cRel = m > 0 ? shared / m : 0;
   // The cells' noise as the profiles' image noise predicts it misses what they share with the surface: the
   // texture under a window, a mask that sits off the crack. Their scatter shows it: the differences between
   // neighbouring cells (a crack's own slow change of width cancels there), robustly, and neighbours counted as
@@ -176,7 +206,7 @@ Summary summarise(std::vector<Cell> cells, double cRel, double scaleRel) {
       if (std::hypot(cells[a].i - cells[b].i, cells[a].j - cells[b].j) <= 1.5) diffs.push_back(std::abs(cells[a].width - cells[b].width));
   const double cellScatter = diffs.size() >= 3 ? 1.4826 * median(diffs) / std::sqrt(2.0) : 0;
   const double rand = std::max(std::sqrt(var) / n, cellScatter / std::sqrt(std::max(1.0, n / 2)));
-  s.mean = {m, 1.96 * std::sqrt(rand * rand + std::pow(m * cRel, 2) + std::pow(m * scaleRel, 2))};
+  s.mean = {m, 1.96 * std::sqrt(rand * rand + shared * shared + std::pow(m * scaleRel, 2))};
   // Max: the cells' widths averaged over ~10 mm of crack, then their 90th percentile (the top tenth is left to
   // what is beside the crack, as for the mean).
   std::vector<std::pair<double, double>> smoothed;  // (width, variance)
@@ -215,22 +245,38 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
   c = std::clamp(c, 0.05, 1.0);
   f.contrast = c;
   f.contrastSigma = cSigma;
-  std::vector<Sample> samples;
   double scaleRel = 0;
   for (const auto& v : views) {
     const CrackMeasurement& m = *v.m;
     if (m.profiles.empty()) continue;
     ++f.views;
+    f.profiles += static_cast<int>(m.profiles.size());
     const double depthRel = (o.depthSigmaBaseMm + o.depthSigmaRel * m.meanDepthMm) / std::max(1.0, m.meanDepthMm);
     scaleRel = std::max(scaleRel, std::hypot(0.01, depthRel));
-    for (const auto& p : m.profiles)
-      samples.push_back({toWorld(v.pose, p.point), p.profile.deficitPx / c * p.mmPerPx,
-                         p.profile.deficitSigmaPx / c * p.mmPerPx, v.frame});
   }
-  f.profiles = static_cast<int>(samples.size());
-  if (samples.empty()) return f;
-  const Plane pl = planeOf(samples);
-  const auto cells = cellsOf(samples, pl, -1);
+  // Each stretch's width: its deficit (the fit's C w, or its profiles' median where the model did not fit) over
+  // the contrast. Where the stretch resolves its own contrast, that one and the crack's weighed by their
+  // variances: a stretch that shows C and w apart needs nothing from the rest of the crack.
+  std::vector<StretchWidth> ws;
+  for (const auto& st : own.stretches) {
+    double D = st.deficitMedian, sD = st.deficitSigma, lambda = 0, cLocal = c, sLocal = INFINITY, sBlur = 0;
+    if (st.fit && std::isfinite(st.fit->deficitSigma) && st.fit->deficitSigma < 0.5 * st.fit->deficit + 0.2) {
+      D = st.fit->deficit, sD = std::max(st.fit->deficitSigma, 1e-4);
+      if (calibrates(st)) {
+        cLocal = st.fit->contrast, sLocal = std::max(st.fit->contrastSigma, st.fit->contrast * st.fit->widthSigma / st.fit->width);
+        sBlur = std::min(st.fit->contrastBlurSigma, sLocal);
+        lambda = (1 / (sLocal * sLocal)) / (1 / (sLocal * sLocal) + 1 / (cSigma * cSigma));
+      }
+    }
+    const double cUsed = std::clamp(lambda * cLocal + (1 - lambda) * c, 0.05, 1.2);
+    const double w = D / cUsed * st.mmPerPx;
+    // The local contrast's error is the stretch's own but for the blur's part, which every stretch shares.
+    const double own = lambda > 0 ? std::sqrt(sLocal * sLocal - sBlur * sBlur) : 0.0;
+    const double rand = std::hypot(sD / cUsed, lambda * own * D / (cUsed * cUsed)) * st.mmPerPx;
+    ws.push_back({st.view, st.cell, w, std::max(rand * rand, 1e-12), std::hypot((1 - lambda) * cSigma, lambda * sBlur) / cUsed});
+  }
+  if (ws.empty()) return f;
+  const auto cells = cellsOf(ws, -1);
   f.cells = static_cast<int>(cells.size());
   {  // along the main direction: the cells of one 5 mm step (across a wide or curving crack) fused
     std::map<double, std::pair<double, double>> step;  // i -> (sum w/var, sum 1/var)
@@ -246,15 +292,14 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
     for (auto& a : f.along) a.atMm -= first;
   }
 
-  const double cRel = cSigma / c;
-  const Summary s = summarise(cells, cRel, scaleRel);
+  const Summary s = summarise(cells, scaleRel);
   f.mean = s.mean;
   f.max = s.max;
   f.resolutionLimitMm = s.limit;
   f.belowResolution = f.mean.value < s.limit;
-  for (const auto& v : views) {
-    const auto own = cellsOf(samples, pl, v.frame);
-    if (!own.empty()) f.perView[v.frame] = summarise(own, cRel, scaleRel).mean;
+  for (std::size_t vi = 0; vi < views.size(); ++vi) {
+    const auto mine = cellsOf(ws, static_cast<int>(vi));
+    if (!mine.empty()) f.perView[views[vi].frame] = summarise(mine, scaleRel).mean;
   }
   if (spdlog::should_log(spdlog::level::debug)) {
     std::vector<double> D, hw, fw, noise;
@@ -263,10 +308,10 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
       for (const auto& p : v.m->profiles)
         D.push_back(p.profile.deficitPx), sumD += p.profile.deficitPx, hw.push_back(p.profile.windowPx),
             fw.push_back(p.profile.fwhmPx), noise.push_back(p.profile.noise);
-    spdlog::debug("width: {} views, {} profiles, {} cells; contrast {:.3f} +- {:.3f} ({}; its own {:.3f} +- {:.3f}, blur "
-                  "{:.2f} px); deficit median {:.3f} mean {:.3f} px, window {:.1f} px, fwhm {:.1f} px, noise {:.3f} "
+    spdlog::debug("width: {} views, {} profiles, {} cells; contrast {:.3f} +- {:.3f} ({}; its own {:.3f} +- {:.3f}, {} of {} "
+                  "stretches resolved, blur {:.2f} +- {:.2f} px); deficit median {:.3f} mean {:.3f} px, window {:.1f} px, fwhm {:.1f} px, noise {:.3f} "
                   "-> mean {:.3f} +- {:.3f} mm",
-                  f.views, f.profiles, f.cells, c, cSigma, f.contrastSource, own.contrast, own.sigma, own.blurPx, median(D),
+                  f.views, f.profiles, f.cells, c, cSigma, f.contrastSource, own.contrast, own.sigma, own.resolved, own.stretches.size(), cal.blurPx, cal.blurSigmaPx, median(D),
                   sumD / D.size(), median(hw), median(fw), median(noise), f.mean.value, f.mean.uncertainty);
   }
   return f;

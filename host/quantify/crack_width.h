@@ -1,21 +1,24 @@
 // A crack's width from every view that sees it (DESIGN.md: measured from the images, fused over the views, each
-// weighted by its uncertainty). In each view, each profile's deficit D = C w (crack_profile.h) is divided by the
-// crack's contrast C: what the pixels show, not a configured constant. The contrast shows where the crack is
-// resolved, several blurs wide in a view (its wide parts, its closest views): there the profile has a flat
-// middle at the depth C, short of it only by the blur's leak, which its edges' rise measures. (Where the crack
-// is narrower, a profile's shape does not tell contrast from width: a blurred bar of width w and contrast C
-// looks like one of 2w and C/2 to within any model's error.) A crack that is never resolved takes the run's
-// other cracks' median, with their spread as its uncertainty; only a run where no crack is resolved falls
-// back to the configured reflectance, with an interval wide enough for any concrete. The widths are then fused
-// per 5 mm cell of the crack's surface (inverse-variance over the views), the crack's mean is the mean over its
-// cells, and its 95 % interval adds the contrast's uncertainty (shared by all cells) and the scale's to the
-// cells' noise.
+// weighted by its uncertainty). Each view's profiles are stacked per 5 mm cell of the crack's surface and the
+// blurred-bar model fitted to each stack (bar_fit.h): its deficit C w always, and C and w apart where the bar is
+// at least two blurs wide. The run's blur comes first, from the stretches wide enough to show it with the blur
+// free (at least ten over the run); every stretch is then fitted again with it held, its uncertainty carried.
+// A crack's contrast is the median over its resolved stretches (dark enough for a crack, C >= 0.3); a crack
+// that is never resolved takes the run's other cracks' median, with their spread (or what cracks span) as its
+// uncertainty; only a run where no crack is resolved falls back to the configured reflectance, with an interval
+// wide enough for any concrete. A stretch's width is its deficit over the contrast, where it resolves its own
+// weighed against the crack's by their variances; the widths are fused per cell over the views (inverse
+// variance), the crack's mean is the mean over its cells, and its 95 % interval adds the contrast's shared
+// uncertainty (the crack's, and the blur's part of a stretch's own) and the scale's to the cells' noise.
 #pragma once
 #include <Eigen/Core>
+#include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "bar_fit.h"
 #include "crack.h"
 #include "geom/pose.h"
 
@@ -27,24 +30,41 @@ struct CrackView {
   const CrackMeasurement* m = nullptr;
 };
 
-// A crack's contrast where it is resolved.
+// One stretch of a crack in one view: its profiles in one 5 mm cell of the crack's surface, stacked and fitted
+// with the blurred-bar model (bar_fit.h).
+struct Stretch {
+  int view = 0;                                  // index into the crack's views
+  std::uint64_t cell = 0;                        // cell on the crack's plane
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // world (mm), mean of its profiles' centres
+  double mmPerPx = 0;                            // mean over its profiles
+  double deficitMedian = 0, deficitSigma = 0;    // its profiles' window deficits (px): median, and that median's 1-sigma
+  int profiles = 0;
+  std::optional<BarFit> fit;                     // with the run's blur held where it was measured
+};
+
+// A crack's contrast where it is resolved, and its stretches.
 struct CrackContrast {
   double contrast = 0, sigma = 1;  // C and its 1-sigma
-  bool shown = false;              // enough resolved profiles to use it
-  double blurPx = 0;               // from its resolved profiles' edges (px)
-  int profiles = 0;
+  bool shown = false;              // enough resolved stretches to use it
+  int profiles = 0, resolved = 0;  // profiles, and the stretches where C and w are apart
+  std::vector<Stretch> stretches;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero(), u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  // plane
 };
 
 struct WidthCalibration {
   std::vector<CrackContrast> cracks;                 // per crack
-  double blurPx = 0;                                 // median over the cracks' views (px)
+  double blurPx = 0;                                 // the camera's blur: median over the run's wide stretches (px)
+  double blurSigmaPx = 0;                            // its 1-sigma: the stretches' spread
   bool blurMeasured = false;
+  int blurStretches = 0;
   double sceneContrast = 0, sceneContrastSigma = 0;  // over the cracks that show their own contrast
   int cracksWithContrast = 0;
 };
 
-// `cracks`: per crack instance, the views it was measured in. Measures each crack's contrast on its resolved
-// profiles (flat middle, blur from the edges' rise) and the run's median over the cracks that show one.
+// `cracks`: per crack instance, the views it was measured in. Stacks each crack's profiles per view and 5 mm cell
+// and fits the bar model to each stack: the run's blur from the stretches wide enough to show it, then each
+// stretch again with that blur held; each crack's contrast from its resolved stretches, and the run's median over
+// the cracks that show one.
 WidthCalibration calibrateWidths(const std::vector<std::vector<CrackView>>& cracks, const CrackOptions& options);
 
 struct FusedWidth {

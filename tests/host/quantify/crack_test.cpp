@@ -97,6 +97,7 @@ TEST_CASE("crack widths fused over views, lengths and their intervals against gr
     for (std::size_t c = 0; c < w.truth.size(); ++c)
       for (std::size_t v = 0; v < w.seen[c].size(); ++v) views[c].push_back({int(v), w.poses[c][v], &w.seen[c][v]});
     const auto cal = quantify::calibrateWidths(views, o);
+    WARN("seed " << seed << ": blur " << cal.blurPx << " +- " << cal.blurSigmaPx << " px from " << cal.blurStretches << " stretches");
     for (std::size_t c = 0; c < w.truth.size(); ++c) {
       const Truth& t = w.truth[c];
       const auto f = quantify::fuseWidth(views[c], cal.cracks[c], cal, o);
