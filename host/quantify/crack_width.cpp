@@ -254,19 +254,18 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
     const double depthRel = (o.depthSigmaBaseMm + o.depthSigmaRel * m.meanDepthMm) / std::max(1.0, m.meanDepthMm);
     scaleRel = std::max(scaleRel, std::hypot(0.01, depthRel));
   }
-  // Each stretch's width: its deficit (the fit's C w, or its profiles' median where the model did not fit) over
-  // the contrast. Where the stretch resolves its own contrast, that one and the crack's weighed by their
+  // Each stretch's width: its profiles' median deficit over the contrast (the window's deficit, not the fit's
+  // C w: a model centred where the profile is darkest takes in dark texture beside a thin crack, and came out
+  // 10-40 % higher). Where the stretch resolves its own contrast, that one and the crack's weighed by their
   // variances: a stretch that shows C and w apart needs nothing from the rest of the crack.
   std::vector<StretchWidth> ws;
   for (const auto& st : own.stretches) {
-    double D = st.deficitMedian, sD = st.deficitSigma, lambda = 0, cLocal = c, sLocal = INFINITY, sBlur = 0;
-    if (st.fit && std::isfinite(st.fit->deficitSigma) && st.fit->deficitSigma < 0.5 * st.fit->deficit + 0.2) {
-      D = st.fit->deficit, sD = std::max(st.fit->deficitSigma, 1e-4);
-      if (calibrates(st)) {
-        cLocal = st.fit->contrast, sLocal = std::max(st.fit->contrastSigma, st.fit->contrast * st.fit->widthSigma / st.fit->width);
-        sBlur = std::min(st.fit->contrastBlurSigma, sLocal);
-        lambda = (1 / (sLocal * sLocal)) / (1 / (sLocal * sLocal) + 1 / (cSigma * cSigma));
-      }
+    const double D = st.deficitMedian, sD = st.deficitSigma;
+    double lambda = 0, cLocal = c, sLocal = INFINITY, sBlur = 0;
+    if (calibrates(st)) {
+      cLocal = st.fit->contrast, sLocal = std::max(st.fit->contrastSigma, st.fit->contrast * st.fit->widthSigma / st.fit->width);
+      sBlur = std::min(st.fit->contrastBlurSigma, sLocal);
+      lambda = (1 / (sLocal * sLocal)) / (1 / (sLocal * sLocal) + 1 / (cSigma * cSigma));
     }
     const double cUsed = std::clamp(lambda * cLocal + (1 - lambda) * c, 0.05, 1.2);
     const double w = D / cUsed * st.mmPerPx;
