@@ -34,10 +34,13 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// A frame of the Femto Bolt-like rig at 1280x720 on a wall 650 mm away, and 200k wall points seen by 6 views
+// A frame of the Femto Bolt-like rig at 1920x1080 on a wall 650 mm away, and 400k wall points seen by 12 views
 // with random masks: the kind of work the frames and vote stages give the kernels.
+// The probe's own version, in the cache key: a decision measured on another probe's work is not reused.
+constexpr const char* kProbeVersion = "2";
+constexpr int kProbeW = 1920, kProbeH = 1080, kProbeViews = 12;
 struct ProbeWork {
-  synth::Sensor sensor = synth::femtoBoltLike(1280, 720, 512, 512);
+  synth::Sensor sensor = synth::femtoBoltLike(kProbeW, kProbeH, 512, 512);
   std::vector<std::uint16_t> depth;
   std::vector<iface::vec4> points;
   std::vector<std::vector<std::uint16_t>> masks;
@@ -52,17 +55,17 @@ struct ProbeWork {
       }
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> x(0, 1500), y(0, 800);
-    for (int i = 0; i < 200000; ++i) points.push_back({x(rng), y(rng), 0, 1});
-    masks.resize(6);
-    for (int k = 0; k < 6; ++k) {
-      masks[k].resize(1280 * 720);
+    for (int i = 0; i < 400000; ++i) points.push_back({x(rng), y(rng), 0, 1});
+    masks.resize(kProbeViews);
+    for (int k = 0; k < kProbeViews; ++k) {
+      masks[k].resize(kProbeW * kProbeH);
       for (auto& m : masks[k]) m = static_cast<std::uint16_t>(rng() % 9 == 0 ? 1u << (rng() % 9) : 0u);
       vote::View view;
       view.camera = sensor.rgb;
-      view.pose = geom::lookAt(Eigen::Vector3d(400 + 140 * k, 400, 650), Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 1, 0));
+      view.pose = geom::lookAt(Eigen::Vector3d(400 + 70 * k, 400, 650), Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0, 1, 0));
       view.globalIndex = static_cast<std::uint32_t>(k);
-      view.maskWidth = 1280;
-      view.maskHeight = 720;
+      view.maskWidth = kProbeW;
+      view.maskHeight = kProbeH;
       view.mask = masks[k];
       views.push_back(view);
     }
@@ -83,7 +86,11 @@ double probeSeconds(Backend& backend) {
   aligner.alignMaps(w.depth);
   vote::countVotes(backend, std::span(w.points).first(1000), {}, {}, w.views, {});
   const auto t0 = Clock::now();
-  for (int i = 0; i < 3; ++i) aligner.alignMaps(w.depth);
+  // Two frames at a time, as the frames stage aligns them: the reference kernels then use both cores too. Timed
+  // one frame at a time, a CPU Vulkan driver (threads of its own) looked twice as fast against them as it is in
+  // a run.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(2)
+  for (int i = 0; i < 4; ++i) aligner.alignMaps(w.depth);
   vote::countVotes(backend, w.points, {}, {}, w.views, {});
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -112,7 +119,8 @@ AutoDecision decideAuto() {
   const char* validation = std::getenv("DEFECTMAP_VALIDATION");
   const bool validated = validation && *validation && std::string(validation) != "0";  // as the engine reads it
   const std::string key = d.name + " | " + d.driverName + " " + d.driverInfo + " | " + std::to_string(cores) + " cores | " +
-                          projectVersion() + " | kernels " + engine::kernelsFingerprint() + (validated ? " | validation" : "");
+                          projectVersion() + " | kernels " + engine::kernelsFingerprint() + " | probe " + kProbeVersion +
+                          (validated ? " | validation" : "");
   const std::string file = cacheFile();
   auto decision = [&](double refSeconds, double devSeconds, const std::string& when) {
     const bool ref = refSeconds < devSeconds;
