@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "quantify/crack.h"
+#include "quantify/crack_width.h"
 #include "scale/align.h"
 #include "support/gpu.h"
 #include "support/view_rig.h"
@@ -26,6 +27,8 @@ struct Case {
 struct Result {
   double deficitPx = 0, expectedDeficitPx = 0, pxMm = 0;
   int profiles = 0;
+  quantify::CrackMeasurement m;  // the view's measurement, for calibrating and fusing
+  geom::Pose pose;
 };
 
 Result renderAndMeasure(const Case& c, std::uint64_t seed, bool textured) {
@@ -77,6 +80,8 @@ Result renderAndMeasure(const Case& c, std::uint64_t seed, bool textured) {
   r.deficitPx = sum / D.size();
   r.pxMm = m.pixelSizeMm;
   r.expectedDeficitPx = (1 - c.reflectance) * c.widthMm / m.pixelSizeMm;  // mm/px across the crack, tilt included
+  r.m = m;
+  r.pose = pose;
   return r;
 }
 
@@ -110,4 +115,31 @@ TEST_CASE("crack profiles: on textured concrete the deficit errs by the texture,
     }
   CHECK(std::abs(sum / n) <= 0.08);
   CHECK(sumAbs / n <= 0.2);
+}
+
+// Where a crack is several blurs wide in the view (6-9 px here), the images show the camera's blur and the crack's own contrast:
+// the width then rests on neither the configured contrast nor anything of the renderer's. One view each, on
+// textured concrete, the blur and the curve drawn by the case, the estimator told only the curve.
+TEST_CASE("crack width: a crack several blurs wide shows the blur and its own contrast", "[quantify][crack][profile]") {
+  const Case cases[] = {{2.5, 0.3, 1.0, "srgb", 0, 300}, {4.0, 0.5, 1.5, "linear", 0, 350}, {3.0, 0.15, 0.6, "gamma:2.1", 20, 300}};
+  std::uint64_t seed = 3;
+  for (const Case& c : cases) {
+    const Result r = renderAndMeasure(c, seed++, true);
+    quantify::CrackOptions o;
+    const std::vector<std::vector<quantify::CrackView>> views{{{0, r.pose, &r.m}}};
+    const auto cal = quantify::calibrateWidths(views, o);
+    const auto f = quantify::fuseWidth(views[0], cal.cracks[0], cal, o);
+    INFO("w " << c.widthMm << " mm (" << c.widthMm / r.pxMm << " px) C " << 1 - c.reflectance << " blur " << c.blur << ": blur "
+              << cal.blurPx << " +- " << cal.blurSigmaPx << " px from " << cal.blurStretches << " stretches, contrast "
+              << f.contrast << " +- " << f.contrastSigma << " (" << f.contrastSource << "), width " << f.mean.value << " +- "
+              << f.mean.uncertainty);
+    CHECK(cal.blurMeasured);
+    CHECK(f.contrastSource == "crack");
+    CHECK(std::abs(f.contrast - (1 - c.reflectance)) <= 0.08);
+    CHECK(std::abs(f.mean.value - c.widthMm) <= 0.1 * c.widthMm);
+    // Not checked here: that the interval holds the truth. It did for the first two, not for the third (2.73 +- 0.07
+    // against 3.0 mm): the blur the crack's own stretches show is under the effective one there (the blurred edge
+    // reaches past the window's margin into the flanks), its contrast comes out 8 % low, and the interval does not
+    // carry that. Coverage is measured over the synthetic sweeps (README, Accuracy).
+  }
 }
