@@ -117,10 +117,6 @@ Model solve(const Problem& pr, Model m, const Bounds& b) {
   return m;
 }
 
-}  // namespace
-
-namespace {
-
 // The fit of one model (blur held at `blur` when > 0).
 std::optional<BarFit> fitOnce(const ProfileStack& st, double blur, double noise) {
   const double half = std::max(3.0, st.windowPx / 2 + 2);
@@ -180,7 +176,6 @@ std::optional<BarFit> fitOnce(const ProfileStack& st, double blur, double noise)
   f.blurSigma = pr.hold ? 0 : std::sqrt(cov(3, 3));
   f.deficit = best.c * best.w;
   f.deficitSigma = std::sqrt(std::max(0.0, best.w * best.w * cov(2, 2) + best.c * best.c * cov(1, 1) + 2 * best.w * best.c * cov(1, 2)));
-  f.rms = std::sqrt(bestCost / N);
   // A fit that ends on a bound has no covariance worth the name: C and w there say nothing apart.
   if (best.c >= 1.49 || best.w <= 0.06 || (!pr.hold && (best.sigma <= 0.26 || best.sigma >= 3.99)))
     f.widthSigma = f.contrastSigma = INFINITY;

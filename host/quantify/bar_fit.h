@@ -29,7 +29,6 @@ struct BarFit {
   double x0 = 0, width = 0, contrast = 0, blur = 0;              // px, px, -, px
   double widthSigma = 0, contrastSigma = 0, blurSigma = 0;       // 1-sigma from the fit (blurSigma 0 when held)
   double deficit = 0, deficitSigma = 0;                          // C w (px) and its 1-sigma
-  double rms = 0;                                                 // residual per bin
   // What the held blur's own uncertainty does to C and w (px; part of their sigmas above, and shared by every
   // stretch fitted with that blur, so it does not average away over them).
   double contrastBlurSigma = 0, widthBlurSigma = 0;

@@ -52,18 +52,19 @@ CrackContrast stretchesOf(const std::vector<CrackView>& views) {
     st.view = key.first, st.cell = key.second, st.profiles = static_cast<int>(ps.size());
     std::vector<const CrackProfile*> prof;
     std::vector<double> deficits;
-    double sv = 0, noise = 0;
+    double sv = 0;
     for (const ViewProfile* p : ps) {
-      st.point += toWorld(views[st.view].pose, p->point), st.mmPerPx += p->mmPerPx;
+      st.mmPerPx += p->mmPerPx, st.noise += p->profile.noise;
       prof.push_back(&p->profile), deficits.push_back(p->profile.deficitPx);
-      sv += p->profile.deficitSigmaPx * p->profile.deficitSigmaPx, noise += p->profile.noise;
+      sv += p->profile.deficitSigmaPx * p->profile.deficitSigmaPx;
     }
     const double n = static_cast<double>(ps.size());
-    st.point /= n, st.mmPerPx /= n, noise /= n;
+    st.mmPerPx /= n, st.noise /= n;
     st.deficitMedian = median(deficits);
     // Neighbouring profiles share texture: a third of them count as independent; a median's variance is pi/2 a mean's.
     st.deficitSigma = std::sqrt(sv / n / std::max(1.0, n / 3.0) * (n >= 3 ? M_PI / 2 : 1.0));
-    st.fit = fitBar(stackProfiles(prof), 0, 0, noise);
+    st.stack = stackProfiles(prof);
+    st.fit = fitBar(st.stack, 0, 0, st.noise);
     out.stretches.push_back(std::move(st));
   }
   return out;
@@ -82,17 +83,10 @@ bool calibrates(const Stretch& st) {
 
 // Refit with the run's blur held, then the crack's contrast from the stretches where C and w are apart: their
 // median, its error from their spread and a floor for what the fits do not see (the crack's own variation).
-void contrastOf(CrackContrast& c, const std::vector<CrackView>& views, double blur, double blurSigma) {
+void contrastOf(CrackContrast& c, double blur, double blurSigma) {
   std::vector<double> cs, blurPart;
   for (auto& st : c.stretches) {
-    if (blur > 0) {
-      std::vector<const CrackProfile*> prof;
-      double noise = 0;
-      for (const auto& p : views[st.view].m->profiles)
-        if (cellKey(c.origin, c.u, c.v, toWorld(views[st.view].pose, p.point)) == st.cell)
-          prof.push_back(&p.profile), noise += p.profile.noise;
-      st.fit = fitBar(stackProfiles(prof), blur, blurSigma, noise / std::max<std::size_t>(1, prof.size()));
-    }
+    if (blur > 0) st.fit = fitBar(st.stack, blur, blurSigma, st.noise);
     if (calibrates(st)) cs.push_back(st.fit->contrast), blurPart.push_back(st.fit->contrastBlurSigma);
   }
   c.resolved = static_cast<int>(cs.size());
@@ -128,7 +122,7 @@ WidthCalibration calibrateWidths(const std::vector<std::vector<CrackView>>& crac
   for (double b : blurs) dev.push_back(std::abs(b - c.blurPx));
   c.blurSigmaPx = c.blurMeasured ? std::max(1.4826 * median(dev), 0.1 * c.blurPx) : 0;
 #pragma omp parallel for schedule(dynamic, 1)
-  for (std::size_t k = 0; k < cracks.size(); ++k) contrastOf(c.cracks[k], cracks[k], c.blurPx, c.blurSigmaPx);
+  for (std::size_t k = 0; k < cracks.size(); ++k) contrastOf(c.cracks[k], c.blurPx, c.blurSigmaPx);
   std::vector<double> shown;
   for (const auto& k : c.cracks)
     if (k.shown) shown.push_back(k.contrast);
@@ -170,6 +164,30 @@ std::vector<Cell> cellsOf(const std::vector<StretchWidth>& ws, int onlyView) {
   std::vector<Cell> cells;
   for (const auto& [key, a] : acc) cells.push_back({a.swx / a.sw, 1 / a.sw, a.sws / a.sw, double(key >> 32), double(key & 0xffffffffu)});
   return cells;
+}
+
+// Each stretch's width: its profiles' median deficit over the contrast `c` (1-sigma `cSigma`; the window's
+// deficit, not the fit's C w: a model centred where the profile is darkest takes in dark texture beside a thin
+// crack, and came out 10-40 % higher). Where the stretch resolves its own contrast, that one and the crack's
+// weighed by their variances: a stretch that shows C and w apart needs nothing from the rest of the crack.
+std::vector<StretchWidth> stretchWidths(const CrackContrast& crack, double c, double cSigma) {
+  std::vector<StretchWidth> ws;
+  for (const auto& st : crack.stretches) {
+    const double D = st.deficitMedian, sD = st.deficitSigma;
+    double lambda = 0, cLocal = c, sLocal = INFINITY, sBlur = 0;
+    if (calibrates(st)) {
+      cLocal = st.fit->contrast, sLocal = std::max(st.fit->contrastSigma, st.fit->contrast * st.fit->widthSigma / st.fit->width);
+      sBlur = std::min(st.fit->contrastBlurSigma, sLocal);
+      lambda = (1 / (sLocal * sLocal)) / (1 / (sLocal * sLocal) + 1 / (cSigma * cSigma));
+    }
+    const double cUsed = std::clamp(lambda * cLocal + (1 - lambda) * c, 0.05, 1.2);
+    const double w = D / cUsed * st.mmPerPx;
+    // The local contrast's error is the stretch's own but for the blur's part, which every stretch shares.
+    const double ownPart = lambda > 0 ? std::sqrt(sLocal * sLocal - sBlur * sBlur) : 0.0;
+    const double rand = std::hypot(sD / cUsed, lambda * ownPart * D / (cUsed * cUsed)) * st.mmPerPx;
+    ws.push_back({st.view, st.cell, w, std::max(rand * rand, 1e-12), std::hypot((1 - lambda) * cSigma, lambda * sBlur) / cUsed});
+  }
+  return ws;
 }
 
 struct Summary {
@@ -254,26 +272,7 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
     const double depthRel = (o.depthSigmaBaseMm + o.depthSigmaRel * m.meanDepthMm) / std::max(1.0, m.meanDepthMm);
     scaleRel = std::max(scaleRel, std::hypot(0.01, depthRel));
   }
-  // Each stretch's width: its profiles' median deficit over the contrast (the window's deficit, not the fit's
-  // C w: a model centred where the profile is darkest takes in dark texture beside a thin crack, and came out
-  // 10-40 % higher). Where the stretch resolves its own contrast, that one and the crack's weighed by their
-  // variances: a stretch that shows C and w apart needs nothing from the rest of the crack.
-  std::vector<StretchWidth> ws;
-  for (const auto& st : own.stretches) {
-    const double D = st.deficitMedian, sD = st.deficitSigma;
-    double lambda = 0, cLocal = c, sLocal = INFINITY, sBlur = 0;
-    if (calibrates(st)) {
-      cLocal = st.fit->contrast, sLocal = std::max(st.fit->contrastSigma, st.fit->contrast * st.fit->widthSigma / st.fit->width);
-      sBlur = std::min(st.fit->contrastBlurSigma, sLocal);
-      lambda = (1 / (sLocal * sLocal)) / (1 / (sLocal * sLocal) + 1 / (cSigma * cSigma));
-    }
-    const double cUsed = std::clamp(lambda * cLocal + (1 - lambda) * c, 0.05, 1.2);
-    const double w = D / cUsed * st.mmPerPx;
-    // The local contrast's error is the stretch's own but for the blur's part, which every stretch shares.
-    const double own = lambda > 0 ? std::sqrt(sLocal * sLocal - sBlur * sBlur) : 0.0;
-    const double rand = std::hypot(sD / cUsed, lambda * own * D / (cUsed * cUsed)) * st.mmPerPx;
-    ws.push_back({st.view, st.cell, w, std::max(rand * rand, 1e-12), std::hypot((1 - lambda) * cSigma, lambda * sBlur) / cUsed});
-  }
+  const std::vector<StretchWidth> ws = stretchWidths(own, c, cSigma);
   if (ws.empty()) return f;
   const auto cells = cellsOf(ws, -1);
   f.cells = static_cast<int>(cells.size());

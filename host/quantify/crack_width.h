@@ -35,10 +35,11 @@ struct CrackView {
 struct Stretch {
   int view = 0;                                  // index into the crack's views
   std::uint64_t cell = 0;                        // cell on the crack's plane
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // world (mm), mean of its profiles' centres
   double mmPerPx = 0;                            // mean over its profiles
   double deficitMedian = 0, deficitSigma = 0;    // its profiles' window deficits (px): median, and that median's 1-sigma
   int profiles = 0;
+  ProfileStack stack;                            // its profiles stacked, fitted once with the blur free and once held
+  double noise = 0;                              // its profiles' mean background noise (relative)
   std::optional<BarFit> fit;                     // with the run's blur held where it was measured
 };
 

@@ -34,11 +34,12 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// A frame of the Femto Bolt-like rig at 1920x1080 on a wall 650 mm away, and 400k wall points seen by 12 views
-// with random masks: the kind of work the frames and vote stages give the kernels.
 // The probe's own version, in the cache key: a decision measured on another probe's work is not reused.
 constexpr const char* kProbeVersion = "2";
 constexpr int kProbeW = 1920, kProbeH = 1080, kProbeViews = 12;
+
+// A frame of the Femto Bolt-like rig at 1920x1080 on a wall 650 mm away, and 400k wall points seen by 12 views
+// with random masks: the kind of work the frames and vote stages give the kernels.
 struct ProbeWork {
   synth::Sensor sensor = synth::femtoBoltLike(kProbeW, kProbeH, 512, 512);
   std::vector<std::uint16_t> depth;
