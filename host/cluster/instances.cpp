@@ -318,16 +318,42 @@ ClusterResult clusterDefects(const std::vector<Vector3f>& points, const std::vec
     inst.id = static_cast<int>(out.instances.size());
     inst.cls = raw[k].cls;
     inst.points = std::move(raw[k].members);
-    Vector3d ev;
-    principalAxes(points, inst.points, inst.centroid, inst.axes, ev);
-    Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
-    for (Index m : inst.points) {
-      const Vector3d p = inst.axes.transpose() * (points[m].cast<double>() - inst.centroid);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    inst.extent = hi - lo;
+    describe(inst, points);
     for (Index m : inst.points) out.instanceOf[m] = inst.id;
+    out.instances.push_back(std::move(inst));
+  }
+  return out;
+}
+
+void describe(Instance& inst, const std::vector<Eigen::Vector3f>& points) {
+  Vector3d ev;
+  principalAxes(points, inst.points, inst.centroid, inst.axes, ev);
+  Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
+  for (auto m : inst.points) {
+    const Vector3d p = inst.axes.transpose() * (points[m].cast<double>() - inst.centroid);
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  inst.extent = hi - lo;
+}
+
+ClusterResult joinInstances(const ClusterResult& in, const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<std::vector<int>>& groups) {
+  ClusterResult out;
+  out.eps = in.eps;
+  out.instanceOf.assign(in.instanceOf.size(), -1);
+  for (const auto& g : groups) {
+    if (g.empty()) continue;
+    Instance inst;
+    inst.id = static_cast<int>(out.instances.size());
+    inst.cls = in.instances.at(g.front()).cls;
+    for (int k : g) {
+      const auto& p = in.instances.at(k).points;
+      inst.points.insert(inst.points.end(), p.begin(), p.end());
+    }
+    std::sort(inst.points.begin(), inst.points.end());
+    describe(inst, points);
+    for (auto m : inst.points) out.instanceOf[m] = inst.id;
     out.instances.push_back(std::move(inst));
   }
   return out;

@@ -47,4 +47,12 @@ ClusterResult clusterDefects(const std::vector<Eigen::Vector3f>& points, const s
 void principalAxes(const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint32_t>& members,
                    Eigen::Vector3d& centroid, Eigen::Matrix3d& axes, Eigen::Vector3d& eigenvalues);
 
+// An instance's centroid, axes and extent from its points.
+void describe(Instance& instance, const std::vector<Eigen::Vector3f>& points);
+
+// The instances regrouped: each group of instance indices (in the order given) becomes one instance, its points
+// the members' (a crack measured in pieces joined); ids are the new order.
+ClusterResult joinInstances(const ClusterResult& clusters, const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<std::vector<int>>& groups);
+
 }  // namespace dm::cluster

@@ -40,32 +40,9 @@ PointsLength crackLengthFromPoints(const std::vector<Eigen::Vector3f>& pts, doub
   const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, {11, 11});
   cv::morphologyEx(img, img, cv::MORPH_CLOSE, k);
   cv::dilate(img, img, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
-  const Skeleton sk = skeletonize(img, 1.5);
-  std::vector<cv::Point2d> ends;
-  std::vector<int> deg(sk.nodes.size(), 0);
-  for (const auto& c : sk.chains)
-    if (c.nodeA >= 0 && c.nodeB >= 0) ++deg[c.nodeA], ++deg[c.nodeB];
-  for (const auto& c : sk.chains) {
-    // Gaussian-smoothed chain (sigma 1.5 cells), as for image skeletons.
-    const int n = static_cast<int>(c.pixels.size());
-    std::vector<cv::Point2d> s(n);
-    for (int i = 0; i < n; ++i) {
-      const int r = std::min({4, i, n - 1 - i});
-      cv::Point2d acc(0, 0);
-      double ws = 0;
-      for (int k2 = -r; k2 <= r; ++k2) {
-        const double g = std::exp(-0.5 * k2 * k2 / 2.25);
-        acc += g * cv::Point2d(c.pixels[i + k2]);
-        ws += g;
-      }
-      s[i] = acc / ws;
-    }
-    for (int i = 0; i + 1 < n; ++i) out.length += cv::norm(s[i + 1] - s[i]) * cell;
-    if (c.nodeA >= 0 && deg[c.nodeA] == 1) ends.push_back(s.front() * cell);
-    if (c.nodeB >= 0 && deg[c.nodeB] == 1) ends.push_back(s.back() * cell);
-  }
-  for (std::size_t i = 0; i < ends.size(); ++i)
-    for (std::size_t k2 = i + 1; k2 < ends.size(); ++k2) out.endToEnd = std::max(out.endToEnd, cv::norm(ends[i] - ends[k2]));
+  const SkeletonLength sl = skeletonLength(skeletonize(img, 1.5), cell);
+  out.length = sl.length;
+  out.endToEnd = sl.endToEnd;
   return out;
 }
 

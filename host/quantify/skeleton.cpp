@@ -1,5 +1,7 @@
 #include "skeleton.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <optional>
 #include <opencv2/imgproc.hpp>
@@ -146,6 +148,51 @@ Skeleton skeletonize(const cv::Mat& region, double spurFactor) {
   for (auto& c : s.chains)
     for (auto& p : c.pixels) p += o;
   return s;
+}
+
+std::vector<double> chainLengths(const Skeleton& sk, double cell, std::vector<std::vector<cv::Point2d>>* smoothed) {
+  std::vector<double> out;
+  if (smoothed) smoothed->clear();
+  for (const auto& c : sk.chains) {
+    const int n = static_cast<int>(c.pixels.size());
+    std::vector<cv::Point2d> s(n);
+    for (int i = 0; i < n; ++i) {
+      const int r = std::min({4, i, n - 1 - i});
+      cv::Point2d acc(0, 0);
+      double ws = 0;
+      for (int k = -r; k <= r; ++k) {
+        const double g = std::exp(-0.5 * k * k / 2.25);
+        acc += g * cv::Point2d(c.pixels[i + k]);
+        ws += g;
+      }
+      s[i] = acc / ws;
+    }
+    double len = 0;
+    for (int i = 0; i + 1 < n; ++i) len += cv::norm(s[i + 1] - s[i]) * cell;
+    out.push_back(len);
+    if (smoothed) smoothed->push_back(std::move(s));
+  }
+  return out;
+}
+
+SkeletonLength skeletonLength(const Skeleton& sk, double cell) {
+  SkeletonLength out;
+  std::vector<std::vector<cv::Point2d>> sm;
+  const auto lengths = chainLengths(sk, cell, &sm);
+  std::vector<cv::Point2d> ends;
+  std::vector<int> deg(sk.nodes.size(), 0);
+  for (const auto& c : sk.chains)
+    if (c.nodeA >= 0 && c.nodeB >= 0) ++deg[c.nodeA], ++deg[c.nodeB];
+  for (std::size_t k = 0; k < sk.chains.size(); ++k) {
+    const auto& c = sk.chains[k];
+    out.length += lengths[k];
+    if (sm[k].empty()) continue;
+    if (c.nodeA >= 0 && deg[c.nodeA] == 1) ends.push_back(sm[k].front() * cell);
+    if (c.nodeB >= 0 && deg[c.nodeB] == 1) ends.push_back(sm[k].back() * cell);
+  }
+  for (std::size_t i = 0; i < ends.size(); ++i)
+    for (std::size_t k = i + 1; k < ends.size(); ++k) out.endToEnd = std::max(out.endToEnd, cv::norm(ends[i] - ends[k]));
+  return out;
 }
 
 }  // namespace dm::quantify

@@ -23,4 +23,14 @@ struct Skeleton {
 // `region`: CV_8U, non-zero inside.
 Skeleton skeletonize(const cv::Mat& region, double spurFactor = 1.5);
 
+// A skeleton laid on a raster of `cellMm` cells, measured: each chain Gaussian-smoothed (sigma 1.5 cells, as the
+// image skeletons are, so the staircase of a diagonal does not count) and its steps summed; the end-to-end length
+// between the farthest free ends (nodes of degree 1).
+struct SkeletonLength {
+  double length = 0, endToEnd = 0;  // mm
+};
+SkeletonLength skeletonLength(const Skeleton& s, double cellMm);
+// Each chain's smoothed length (mm), and its smoothed pixels (cells).
+std::vector<double> chainLengths(const Skeleton& s, double cellMm, std::vector<std::vector<cv::Point2d>>* smoothed = nullptr);
+
 }  // namespace dm::quantify

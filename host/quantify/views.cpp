@@ -72,15 +72,24 @@ cv::Mat ownership(const std::vector<const InstancePoints*>& instances, const geo
   if (cv::countNonZero(seeds == 0) == 0) return owners;
   cv::Mat dist, labels;
   cv::distanceTransform(seeds, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
-  std::map<int, int> ownerOfLabel;
-  for (int y = 0; y < seeds.rows; ++y)
+  // Each seed pixel has a label of its own (DIST_LABEL_PIXEL numbers them from 1): a table from label to owner.
+  std::vector<int> ownerOfLabel;
+  for (int y = 0; y < seeds.rows; ++y) {
+    const uchar* sd = seeds.ptr<uchar>(y);
+    const int* l = labels.ptr<int>(y);
+    const int* so = seedOwner.ptr<int>(y);
     for (int x = 0; x < seeds.cols; ++x)
-      if (seeds.at<uchar>(y, x) == 0) ownerOfLabel[labels.at<int>(y, x)] = seedOwner.at<int>(y, x);
-  for (int y = 0; y < seeds.rows; ++y)
-    for (int x = 0; x < seeds.cols; ++x) {
-      const auto it = ownerOfLabel.find(labels.at<int>(y, x));
-      if (it != ownerOfLabel.end()) owners.at<int>(y, x) = it->second;
-    }
+      if (sd[x] == 0) {
+        if (l[x] >= static_cast<int>(ownerOfLabel.size())) ownerOfLabel.resize(l[x] + 1, -1);
+        ownerOfLabel[l[x]] = so[x];
+      }
+  }
+  for (int y = 0; y < seeds.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    int* o = owners.ptr<int>(y);
+    for (int x = 0; x < seeds.cols; ++x)
+      if (l[x] >= 0 && l[x] < static_cast<int>(ownerOfLabel.size())) o[x] = ownerOfLabel[l[x]];
+  }
   return owners;
 }
 
@@ -128,6 +137,71 @@ Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const ge
   r.pixels = cv::countNonZero(r.mask);
   if (r.pixels > 0) r.box = cv::boundingRect(r.mask);
   return r;
+}
+
+std::vector<Region> wholeRegions(const std::vector<const InstancePoints*>& instances, const geom::Camera& camera,
+                                 const geom::Pose& pose, const cv::Mat& mask, const cv::Mat& labels, double minShare) {
+  const std::size_t n = instances.size();
+  std::vector<Region> out(n);
+  std::vector<std::vector<cv::Point>> hitsOf(n);
+  std::map<int, std::vector<int>> ownersOf;  // component -> the instances that chose it
+  for (std::size_t i = 0; i < n; ++i) {
+    std::map<int, int> count;
+    int total = 0;
+    forEachHit(*instances[i], camera, pose, mask, [&](int u, int v, double) {
+      hitsOf[i].emplace_back(u, v);
+      ++count[labels.at<int>(v, u)];
+      ++total;
+    });
+    out[i].hits = total;
+    for (const auto& [label, c] : count)
+      if (label != 0 && c >= std::max(1.0, minShare * total)) ownersOf[label].push_back(static_cast<int>(i)), ++out[i].components;
+  }
+  for (auto& r : out) r.mask = cv::Mat::zeros(mask.size(), CV_8U);
+  if (ownersOf.empty()) return out;
+  // The chosen components' boxes, in one pass.
+  std::map<int, cv::Rect> box;
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (l[x] == 0) continue;
+      const auto it = ownersOf.find(l[x]);
+      if (it == ownersOf.end()) continue;
+      auto [b, fresh] = box.try_emplace(l[x], x, y, 1, 1);
+      if (!fresh) b->second |= cv::Rect(x, y, 1, 1);
+    }
+  }
+  for (const auto& [label, owners] : ownersOf) {
+    const cv::Rect b = box.at(label);
+    const cv::Mat lb = labels(b);
+    if (owners.size() == 1) {
+      out[owners[0]].mask(b).setTo(255, lb == label);
+      continue;
+    }
+    // Split by the nearest projected point of the instances that hit it (distance transforms over its box).
+    std::vector<cv::Mat> dist(owners.size());
+    for (std::size_t k = 0; k < owners.size(); ++k) {
+      cv::Mat seeds(b.size(), CV_8U, cv::Scalar(255));
+      for (const auto& q : hitsOf[owners[k]])
+        if (b.contains(q)) seeds.at<uchar>(q - b.tl()) = 0;
+      cv::distanceTransform(seeds, dist[k], cv::DIST_L2, cv::DIST_MASK_5);
+    }
+    for (int y = 0; y < b.height; ++y) {
+      const int* l = lb.ptr<int>(y);
+      for (int x = 0; x < b.width; ++x) {
+        if (l[x] != label) continue;
+        std::size_t best = 0;
+        for (std::size_t k = 1; k < owners.size(); ++k)
+          if (dist[k].at<float>(y, x) < dist[best].at<float>(y, x)) best = k;
+        out[owners[best]].mask.at<uchar>(y + b.y, x + b.x) = 255;
+      }
+    }
+  }
+  for (auto& r : out) {
+    r.pixels = cv::countNonZero(r.mask);
+    if (r.pixels > 0) r.box = cv::boundingRect(r.mask);
+  }
+  return out;
 }
 
 }  // namespace dm::quantify

@@ -53,4 +53,12 @@ Region regionOf(const InstancePoints& instance, const geom::Camera& camera, cons
                 double minShare = 0.05, const cv::Mat* owners = nullptr, int owner = -1, int nearPx = 0,
                 const cv::Mat& components = cv::Mat());
 
+// Several instances' regions in one view, whole (every pixel of the components each hits, not only near its
+// points): the components of the class's mask that at least `minShare` of an instance's hits fall in; a
+// component two or more instances hit is split between those (and only those) by the nearest projected point, so
+// the part of a mask beyond an instance's points stays with it however near another crack's points are.
+// `components`: classComponents(mask, cls) of the instances' class.
+std::vector<Region> wholeRegions(const std::vector<const InstancePoints*>& instances, const geom::Camera& camera,
+                                 const geom::Pose& pose, const cv::Mat& mask, const cv::Mat& components, double minShare = 0.05);
+
 }  // namespace dm::quantify

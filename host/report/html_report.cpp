@@ -271,7 +271,9 @@ void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const Ht
     if (!v.empty()) h << "<tr><th class=l>" << k << "</th><td class=l>" << v << "</td></tr>";
   };
   if (isLineClass(d.cls)) {
-    row("length (mm)", measured(d, "length_mm", 1) + (d.lengthSource == "points" ? " (from its points: no view holds it whole)" : ""));
+    row("length (mm)", measured(d, "length_mm", 1) + (d.lengthSource == "points"  ? " (from its points: no view holds it whole)"
+                                                       : d.lengthSource == "trace" ? " (its trace fused over every view that detected it)"
+                                                                                   : ""));
     row("end to end (mm)", measured(d, "end_to_end_mm", 1));
     row("mean width (mm)", d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) + " (below what the images resolve)"
                                              : measured(d, "mean_width_mm", 2));

@@ -33,6 +33,23 @@ void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts
   }
 }
 
+// A crack's length from its trace over every view that detected it (crack_trace.h), in place of the views' or
+// the points': the views' median (`length_views_mm`) and the points' stay beside it. Its uncertainty: where each end of the trace
+// stops (a quarter of the masks' agreed width, at least two cells) and 1 % for the smoothing of its meanders.
+void traceLengths(quantify::DefectRecord& r, const quantify::TraceLength& t) {
+  const double end = std::max(0.25 * t.widthMm, 2 * t.cellMm);
+  const double u = 1.96 * std::hypot(0.01 * t.length, std::sqrt(2.0) * end);
+  const double ue = 1.96 * std::hypot(0.005 * t.endToEnd, std::sqrt(2.0) * end);
+  bool hasLength = false, hasEnds = false;
+  for (auto& v : r.values) {
+    if (v.key == "length_mm") v.value = t.length, v.uncertainty = u, hasLength = true;
+    if (v.key == "end_to_end_mm") v.value = t.endToEnd, v.uncertainty = ue, hasEnds = true;
+  }
+  if (!hasLength) r.values.push_back({"length_mm", t.length, u, "mm"});
+  if (!hasEnds) r.values.push_back({"end_to_end_mm", t.endToEnd, ue, "mm"});
+  r.lengthSource = "trace";
+}
+
 // An area defect's area from its points beside the images' (and instead of them when every view cuts the defect
 // and its points cover more than the views do by more than both uncertainties): their density on its plane
 // (cluster/plane_raster.h). Its uncertainty: half a voxel all round an outline of about 4 sqrt(area), and 5 % for
@@ -77,7 +94,7 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
                                     const quantify::InstancePoints& pts, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
                                     const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
-                                    const quantify::WidthCalibration* calibration) {
+                                    const quantify::WidthCalibration* calibration, const quantify::TraceLength* trace) {
   quantify::DefectRecord r;
   r.id = ci.id;
   r.cls = ci.cls;
@@ -97,7 +114,11 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
   for (const auto& v : r.views)
     if (!v.truncated) whole.push_back(v);
   r.values = quantify::medianValues(whole.empty() ? r.views : whole);
+  const bool traced = isLineClass(r.cls) && trace && trace->length > 0;
+  if (const auto* image = r.find("length_mm"); traced && image)
+    r.values.push_back({"length_views_mm", image->value, image->uncertainty, "mm"});
   if (isLineClass(r.cls) && !r.views.empty()) pointLengths(r, pts, voxelMm, !whole.empty());
+  if (traced) traceLengths(r, *trace);
   if (!isLineClass(r.cls) && !r.views.empty()) pointArea(r, ci, pts, voxelMm, !whole.empty());
   if (isLineClass(r.cls) && width && width->profiles > 0) applyWidth(r, *width, calibration);
   quantify::gradeRecord(r, tables);

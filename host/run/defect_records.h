@@ -7,6 +7,7 @@
 
 #include "cluster/instances.h"
 #include "quantify/defect_record.h"
+#include "quantify/crack_trace.h"
 #include "quantify/crack_width.h"
 #include "quantify/views.h"
 #include "vote/vote.h"
@@ -19,6 +20,7 @@ quantify::DefectRecord defectRecord(const cluster::Instance& instance, const vot
                                     const quantify::InstancePoints& points, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
                                     const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
-                                    const quantify::WidthCalibration* calibration);
+                                    const quantify::WidthCalibration* calibration,
+                                    const quantify::TraceLength* trace = nullptr);
 
 }  // namespace dm::run

@@ -109,7 +109,7 @@ RunSummary runStages(const RunConfig& cfg) {
   s.defectPoints = votes.defectPoints;
   s.defects = q.records.size();
   s.viewSamplesPerPoint = double(votes.stats.viewSamples) / std::max<std::size_t>(1, s.points);
-  stage.run("outputs", [&] { return writeOutputs(ctx, input, recon, cloud, votes, clusters, q, {s.framesUsed, s.device}), 0; });
+  stage.run("outputs", [&] { return writeOutputs(ctx, input, recon, cloud, votes, q.clusters, q, {s.framesUsed, s.device}), 0; });
   s.peakRssMb = peakRssMb();
   writeRunJson(cfg, input, recon, votes, *backend, s, std::chrono::duration<double>(Clock::now() - start).count());
   return s;

@@ -22,9 +22,11 @@ struct Quantified {
   std::vector<quantify::DefectRecord> records;       // one per cluster instance, in its order
   std::map<int, std::vector<unsigned char>> crops;   // defect id -> the representative view's crop (JPEG)
   std::vector<quantify::GradeTable> tables;          // the standards graded by
+  cluster::ClusterResult clusters;                   // the instances measured: the cluster stage's, with the pieces
+                                                     // of a crack whose traces meet joined into one
 };
 
 Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
-                         const VoteResult& votes, const cluster::ClusterResult& clusters);
+                         const VoteResult& votes, const cluster::ClusterResult& clustered);
 
 }  // namespace dm::run

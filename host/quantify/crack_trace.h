@@ -1,0 +1,114 @@
+// A crack's trace on its surface, fused over every view that detected it (paper 000 measures a crack in one
+// image; a long crack rarely fits whole in one, and the voted points miss the parts fewer than half the views
+// detect). Each view's region of the crack (the mask components its points hit, the pixels nearer its points
+// than another crack's) is laid on the crack's plane as cells; a cell is the crack's where at least `tau` of the
+// views that detected the crack and see that cell have it, so a crack no view sees whole, or whose best view holds
+// a piece, is traced whole, and what one view's mask adds alone (a stroke beside it, a jittered outline) is voted
+// out. Its length is the trace's skeleton's, smoothed as the image skeletons are.
+#pragma once
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <span>
+#include <vector>
+
+#include "geom/camera.h"
+#include "geom/pose.h"
+#include "iface/common.h"
+
+namespace dm::quantify {
+
+struct TracePlane {
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  // world (mm)
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY(), normal = Eigen::Vector3d::UnitZ();
+};
+
+// The plane of a crack's points: their centroid, `axes` their principal directions (largest first) with `extent`
+// their spread along each, and for the normal the least axis where the points spread twice as far across the crack
+// as off the surface, else whichever of the two minor axes lies nearer `towardCameras` (the mean direction from the
+// crack to the cameras that see it): a straight crack's points are a band a few mm wide, and its width and the
+// depth noise can rank either axis first.
+TracePlane tracePlane(const Eigen::Vector3d& centroid, const Eigen::Matrix3d& axes, const Eigen::Vector3d& extent,
+                      const Eigen::Vector3d& towardCameras);
+
+struct TraceEnd {
+  Eigen::Vector3d at = Eigen::Vector3d::Zero();       // the skeleton's end (world mm)
+  Eigen::Vector3d outward = Eigen::Vector3d::Zero();  // the trace's direction there, leaving it (unit)
+  double radiusMm = 0;                                // the band's half-width there (added to the length)
+};
+
+struct TraceLength {
+  double length = 0;     // along the trace's skeleton (mm)
+  double endToEnd = 0;   // between its farthest free ends (mm)
+  double widthMm = 0;    // the trace's median width across (the masks' agreed width, not the crack's)
+  double cellMm = 0;
+  int views = 0;         // views that added a part
+  int cells = 0;         // cells kept
+  int pieces = 0;        // connected pieces of the trace
+  std::vector<TraceEnd> ends;  // the measured chains' free ends
+  std::vector<Eigen::Vector3d> line;  // the measured chains' smoothed points, about every mm (world mm)
+};
+
+// Two traces whose ends meet (they touch facing each other, or face each other across at most `gapMm`) and where
+// no third arm leaves the meeting point: one crack measured in two pieces, its instances split where their points
+// stop. (Where a third arm leaves, the two are a crack and its branch, or the halves of a crack a branch starts
+// from, split by the clustering at the junction.)
+bool tracesJoin(const TraceLength& a, const TraceLength& b, double gapMm = 50);
+// One trace of pieces that join: their lengths, less the joined ends' radii, plus the gaps between them; the
+// end-to-end length between the farthest free ends left.
+TraceLength joinTraces(const std::vector<const TraceLength*>& pieces);
+
+struct TraceCell {
+  std::int64_t key = 0;    // the cell on the trace's plane
+  int hits = 0, seen = 0;  // views that have it, views that see it
+  Eigen::Vector3d world = Eigen::Vector3d::Zero();  // its centre (mm)
+};
+
+class CrackTrace {
+ public:
+  // `cellMm`: the raster's cell edge on the surface (about a pixel's footprint there).
+  CrackTrace(const TracePlane& plane, double cellMm);
+
+  // One view's part of the crack. `region`: CV_8U, non-zero on the crack's pixels, the camera's size; `depth`: the
+  // aligned depth there (mm, 0 = none, row-major); `rays`: the camera's undistorted ray per pixel (NaN = none).
+  // A pixel is laid where its ray meets the plane, unless its depth puts it on another surface.
+  void addView(int frame, const cv::Mat& region, std::span<const float> depth, std::span<const iface::vec2> rays,
+               const geom::Camera& camera, const geom::Pose& pose);
+
+  // The cells at least `tau` of the views that see them hold, skeletonized and measured: the chains `own` (the
+  // crack's points, world mm) lie on and those that continue them through a node within 30 degrees (all chains
+  // when `own` is empty or on none).
+  TraceLength measure(double tau = 0.5, const std::vector<Eigen::Vector3f>& own = {}) const;
+  // The cells kept, with their votes.
+  std::vector<TraceCell> keptCells(double tau) const;
+  // Cells no longer the crack's whatever the views say (another crack's, settled by whose views have it more).
+  void exclude(std::vector<std::int64_t> keys);
+  // The kept cells as a raster (CV_8U, 255 kept), its cell (0, 0) at plane coordinates (u0, v0) (mm).
+  cv::Mat kept(double tau, double& u0, double& v0) const;
+
+  // The kept cells' centres (world mm), every `step`-th cell along each axis: what the trace is, to look for it in
+  // the views that did not see the crack's points.
+  std::vector<Eigen::Vector3f> keptPoints(double tau, int step = 1) const;
+  bool hasFrame(int frame) const;
+  int views() const { return static_cast<int>(views_.size()); }
+  const TracePlane& plane() const { return plane_; }
+
+ private:
+  struct View {
+    int frame = -1;
+    geom::Camera camera;
+    geom::Pose pose;
+    double maxRadius2 = 0;  // the lens model's monotonic radius (geom::Camera::maxRadius2, costly to find)
+    cv::Mat coarseDepth;  // CV_32F, every `stride`-th pixel's depth, for the test that a cell is in sight
+    int stride = 1;
+    std::vector<std::int64_t> cells;  // sorted keys of the cells its region covers
+  };
+  bool sees(const View& v, const Eigen::Vector3d& world) const;
+
+  TracePlane plane_;
+  double cell_;
+  std::vector<View> views_;
+  std::vector<std::int64_t> excluded_;  // sorted
+};
+
+}  // namespace dm::quantify

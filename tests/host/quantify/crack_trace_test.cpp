@@ -1,0 +1,219 @@
+// A crack's trace fused over views (quantify/crack_trace.h), on a wall drawn analytically: a meandering crack
+// longer than any view holds, each view's region the crack's projection drawn 9 px wide (as a segmentation model's
+// mask is), the depth the wall's. The test's own geometry, not the renderer's: the trace must find the crack's
+// length on the wall from the pieces, vote out what one view's mask adds alone, leave a crossing crack that no
+// instance claims out of the length, and tell a crack cut in two from a crack and its branch.
+#include <catch2/catch_test_macros.hpp>
+#include <cmath>
+#include <functional>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "cluster/instances.h"
+#include "geom/pose.h"
+#include "quantify/crack_trace.h"
+#include "scale/align.h"
+
+using namespace dm;
+using Eigen::Vector3d;
+
+namespace {
+
+using Polyline = std::vector<Vector3d>;
+
+// The crack: x from -350 to 350 mm on the wall z = 0, meandering 25 mm either side.
+Polyline crackLine(double x0 = -350, double x1 = 350) {
+  Polyline p;
+  for (double x = x0; x <= x1 + 1e-9; x += 1) p.emplace_back(x, 25 * std::sin(x / 90.0) + 6 * std::sin(x / 17.0), 0);
+  return p;
+}
+double lengthOf(const Polyline& p) {
+  double l = 0;
+  for (std::size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+struct View {
+  geom::Pose pose;
+  std::vector<float> depth;
+};
+
+struct Rig {
+  geom::Camera cam;
+  std::vector<iface::vec2> rays;
+  std::vector<View> views;
+};
+
+// Views 400 mm from the wall (a 480 mm wide field), centred along the crack, turned by `tilts` about the vertical.
+Rig rig(const std::vector<double>& centres, const std::vector<double>& tilts) {
+  Rig r;
+  r.cam.width = 960, r.cam.height = 540;
+  r.cam.fx = r.cam.fy = 800, r.cam.cx = 479.5, r.cam.cy = 269.5;
+  r.cam.dist = {0.05, -0.02, 0, 0, 0, 0, 0, 0};
+  r.rays = scale::rayMap(r.cam);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> noise(0, 1.0f);
+  for (std::size_t k = 0; k < centres.size(); ++k) {
+    const Vector3d dir = Eigen::AngleAxisd(tilts[k] * M_PI / 180, Vector3d::UnitY()) * Vector3d::UnitZ();
+    const Vector3d target(centres[k], 0, 0);
+    View v{geom::lookAt(target + 400 * dir, -dir, Vector3d(0, 1, 0)), {}};
+    // The wall's depth per pixel (its ray meets z = 0), with 1 mm of noise.
+    v.depth.assign(r.rays.size(), 0);
+    const Vector3d c = v.pose.center();
+    for (std::size_t i = 0; i < r.rays.size(); ++i) {
+      if (!std::isfinite(r.rays[i].x)) continue;
+      const Vector3d d = v.pose.R.transpose() * Vector3d(r.rays[i].x, r.rays[i].y, 1);
+      const double t = -c.z() / d.z();
+      if (t > 0) v.depth[i] = static_cast<float>(t) + noise(rng);
+    }
+    r.views.push_back(std::move(v));
+  }
+  return r;
+}
+
+// The polylines' projections into one view, drawn `px` wide where `keep` says (all when empty).
+cv::Mat region(const Rig& r, const View& v, const std::vector<Polyline>& lines, int px = 9,
+               const std::function<bool(const Vector3d&)>& keep = {}) {
+  cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
+  for (const auto& line : lines)
+    for (std::size_t i = 1; i < line.size(); ++i) {
+      if (keep && !keep(line[i])) continue;
+      const auto a = r.cam.project(v.pose.apply(line[i - 1])), b = r.cam.project(v.pose.apply(line[i]));
+      if (a && b) cv::line(m, cv::Point(cvRound(a->x()), cvRound(a->y())), cv::Point(cvRound(b->x()), cvRound(b->y())), 255, px);
+    }
+  return m;
+}
+
+// The crack's points as the vote leaves them: every 3 mm along the part of it between x0 and x1.
+std::vector<Eigen::Vector3f> pointsOn(const Polyline& p, double x0, double x1) {
+  std::vector<Eigen::Vector3f> out;
+  for (std::size_t i = 0; i < p.size(); i += 3)
+    if (p[i].x() >= x0 && p[i].x() <= x1) out.push_back(p[i].cast<float>());
+  return out;
+}
+
+quantify::TracePlane planeOf(const std::vector<Eigen::Vector3f>& pts, const Rig& r) {
+  cluster::Instance inst;
+  for (std::uint32_t i = 0; i < pts.size(); ++i) inst.points.push_back(i);
+  cluster::describe(inst, pts);
+  Vector3d toward = Vector3d::Zero();
+  for (const auto& v : r.views) toward += (v.pose.center() - inst.centroid).normalized();
+  return quantify::tracePlane(inst.centroid, inst.axes, inst.extent, toward);
+}
+
+// The share of the crack's samples a view sees.
+double seen(const Rig& r, const View& v, const Polyline& p) {
+  int in = 0;
+  for (const auto& q : p)
+    if (const auto px = r.cam.project(v.pose.apply(q)); px && r.cam.inside(*px)) ++in;
+  return static_cast<double>(in) / p.size();
+}
+
+}  // namespace
+
+TEST_CASE("a crack no view holds whole is traced whole from its pieces, at its length on the wall") {
+  const Polyline crack = crackLine();
+  const double truth = lengthOf(crack);
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  for (const auto& v : r.views) REQUIRE(seen(r, v, crack) < 0.75);
+  const auto own = pointsOn(crack, -180, 180);  // the vote kept its middle half
+  quantify::CrackTrace trace(planeOf(own, r), 0.5);
+  for (std::size_t k = 0; k < r.views.size(); ++k)
+    trace.addView(static_cast<int>(k), region(r, r.views[k], {crack}), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+  const auto t = trace.measure(0.5, own);
+  INFO("length " << t.length << " truth " << truth << " pieces " << t.pieces);
+  CHECK(t.pieces == 1);
+  CHECK(std::abs(t.length - truth) < 0.02 * truth);
+  CHECK(t.widthMm > 3);  // the masks' agreed width (9 px at 0.5 mm), not the crack's
+  CHECK(t.widthMm < 7);
+  CHECK(t.ends.size() == 2);
+}
+
+TEST_CASE("what one view's mask adds alone is voted out by the views that see it without") {
+  const Polyline crack = crackLine();
+  const double truth = lengthOf(crack);
+  const Rig r = rig({-60, 0, 60}, {-10, 0, 10});
+  // View 1's mask also holds an 80 mm stroke leaving the crack at x = 0 (a joint, a shadow read as crack).
+  Polyline stroke;
+  for (double s = 0; s <= 80; s += 1) stroke.emplace_back(s * std::cos(1.0), crack[350].y() + s * std::sin(1.0), 0);
+  const auto own = pointsOn(crack, -200, 200);
+  quantify::CrackTrace trace(planeOf(own, r), 0.5);
+  for (std::size_t k = 0; k < r.views.size(); ++k) {
+    std::vector<Polyline> lines{crack};
+    if (k == 1) lines.push_back(stroke);
+    trace.addView(static_cast<int>(k), region(r, r.views[k], lines), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+  }
+  const auto t = trace.measure(0.5, own);
+  // These views see x within about +-300 mm: the crack there, not the stroke.
+  Polyline seenPart;
+  for (const auto& q : crack)
+    for (const auto& v : r.views)
+      if (const auto px = r.cam.project(v.pose.apply(q)); px && r.cam.inside(*px)) {
+        seenPart.push_back(q);
+        break;
+      }
+  const double inView = lengthOf(seenPart);
+  INFO("length " << t.length << " crack in view " << inView << " (whole " << truth << ")");
+  CHECK(t.length < inView + 20);  // with the stroke it would be 80 mm longer
+  CHECK(t.length > inView - 30);
+}
+
+TEST_CASE("a crossing crack no instance claims stays out of the crack's length") {
+  // A T: the crack ends on a bar at x = 350 that runs 300 mm up and down; both are in every mask.
+  const Polyline crack = crackLine(-350, 350);
+  Polyline bar;
+  for (double y = -150; y <= 150; y += 1) bar.emplace_back(350 + 0.05 * y, crack.back().y() + y, 0);
+  const Rig r = rig({-250, -80, 90, 260, 330}, {0, 10, -10, 0, 20});
+  const auto own = pointsOn(crack, -200, 250);
+  quantify::CrackTrace trace(planeOf(own, r), 0.5);
+  for (std::size_t k = 0; k < r.views.size(); ++k)
+    trace.addView(static_cast<int>(k), region(r, r.views[k], {crack, bar}), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+  const auto t = trace.measure(0.5, own);
+  const double truth = lengthOf(crack);
+  INFO("length " << t.length << " crack " << truth << " bar " << lengthOf(bar));
+  CHECK(std::abs(t.length - truth) < 0.03 * truth);
+  // Given no points, every chain is measured: the crack and the bar.
+  const auto all = trace.measure(0.5);
+  CHECK(all.length > truth + 0.8 * lengthOf(bar));
+}
+
+TEST_CASE("a crack split in two joins; a crack and its branch do not") {
+  const Polyline crack = crackLine();
+  const double truth = lengthOf(crack);
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  auto traceOf = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
+                     const std::vector<Eigen::Vector3f>& own) {
+    quantify::CrackTrace t(planeOf(own, r), 0.5);
+    for (std::size_t k = 0; k < r.views.size(); ++k)
+      t.addView(static_cast<int>(k), region(r, r.views[k], lines, 9, keep), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+    return t.measure(0.5, own);
+  };
+  // Two instances, their points 100 mm apart, their masks split where ownership splits them (x = 0).
+  const auto left = traceOf({crack}, [](const Vector3d& p) { return p.x() < 0; }, pointsOn(crack, -330, -50));
+  const auto right = traceOf({crack}, [](const Vector3d& p) { return p.x() >= 0; }, pointsOn(crack, 50, 330));
+  CHECK(quantify::tracesJoin(left, right));
+  const auto joined = quantify::joinTraces({&left, &right});
+  INFO("left " << left.length << " right " << right.length << " joined " << joined.length << " truth " << truth);
+  CHECK(std::abs(joined.length - truth) < 0.02 * truth);
+  CHECK(joined.ends.size() == 2);
+  CHECK(joined.endToEnd > 0.95 * (crack.back() - crack.front()).norm());
+  // A branch leaves the crack at x = 0, 35 degrees off its direction there; the clustering cut the crack 10 mm
+  // before the junction, so the right instance holds the right half, the branch and a stub: the two meet end to
+  // end, and the branch leaving where they meet tells them apart from a crack cut in two.
+  Polyline branch;
+  const Vector3d at = crack[350];
+  const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + 35 * M_PI / 180;
+  for (double s = 0; s <= 200; s += 1) branch.push_back(at + s * Vector3d(std::cos(heading), std::sin(heading), 0));
+  auto withBranch = pointsOn(crack, -8, 330);
+  for (std::size_t i = 20; i < branch.size(); i += 3) withBranch.push_back(branch[i].cast<float>());
+  const auto rightAndBranch = traceOf({crack, branch}, [](const Vector3d& p) { return p.x() >= -10; }, withBranch);
+  const auto leftOfCut = traceOf({crack}, [](const Vector3d& p) { return p.x() < -10; }, pointsOn(crack, -330, -60));
+  CHECK_FALSE(quantify::tracesJoin(leftOfCut, rightAndBranch));
+  // The same cut with no branch joins.
+  const auto rightOfCut = traceOf({crack}, [](const Vector3d& p) { return p.x() >= -10; }, pointsOn(crack, -8, 330));
+  CHECK(quantify::tracesJoin(leftOfCut, rightOfCut));
+  // Two cracks in line 150 mm apart are two cracks.
+  const auto farRight = traceOf({crack}, [](const Vector3d& p) { return p.x() >= 150; }, pointsOn(crack, 200, 330));
+  const auto farLeft = traceOf({crack}, [](const Vector3d& p) { return p.x() < 0; }, pointsOn(crack, -330, -50));
+  CHECK_FALSE(quantify::tracesJoin(farLeft, farRight));
+}
