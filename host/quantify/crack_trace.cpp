@@ -47,7 +47,9 @@ void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float
                          const geom::Camera& cam, const geom::Pose& pose) {
   CV_Assert(region.type() == CV_8UC1 && region.cols == cam.width && region.rows == cam.height);
   const std::size_t n = static_cast<std::size_t>(cam.width) * cam.height;
-  if (depth.size() != n || rays.size() != n) throw std::invalid_argument("crack trace: depth or rays not of the camera's size");
+  if ((!depth.empty() && depth.size() != n) || rays.size() != n)
+    throw std::invalid_argument("crack trace: depth or rays not of the camera's size");
+  const bool hasDepth = !depth.empty();  // a view without depth lays every pixel on the plane
   const cv::Rect box = cv::boundingRect(region);
   if (box.empty()) return;
   // The plane in the camera frame: n . X = d.
@@ -68,7 +70,7 @@ void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float
       if (!(std::abs(den) > 1e-9)) continue;
       const double z = d / den;  // the ray's depth where it meets the plane
       if (!(z > 0)) continue;
-      if (depth[i] > 0 && std::abs(depth[i] - z) > offPlaneTolerance(z)) continue;
+      if (hasDepth && depth[i] > 0 && std::abs(depth[i] - z) > offPlaneTolerance(z)) continue;
       const Vector3d w = centre + Rt * (z * dir) - plane_.origin;
       cells.emplace_back(static_cast<int>(std::floor(w.dot(plane_.u) / cell_)),
                          static_cast<int>(std::floor(w.dot(plane_.v) / cell_)));
@@ -99,7 +101,7 @@ void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float
   v.coarseDepth.create((cam.height + v.stride - 1) / v.stride, (cam.width + v.stride - 1) / v.stride, CV_32F);
   for (int y = 0; y < v.coarseDepth.rows; ++y)
     for (int x = 0; x < v.coarseDepth.cols; ++x)
-      v.coarseDepth.at<float>(y, x) = depth[static_cast<std::size_t>(y * v.stride) * cam.width + x * v.stride];
+      v.coarseDepth.at<float>(y, x) = hasDepth ? depth[static_cast<std::size_t>(y * v.stride) * cam.width + x * v.stride] : 0.0f;
   views_.push_back(std::move(v));
 }
 

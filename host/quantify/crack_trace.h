@@ -70,7 +70,8 @@ class CrackTrace {
   CrackTrace(const TracePlane& plane, double cellMm);
 
   // One view's part of the crack. `region`: CV_8U, non-zero on the crack's pixels, the camera's size; `depth`: the
-  // aligned depth there (mm, 0 = none, row-major); `rays`: the camera's undistorted ray per pixel (NaN = none).
+  // aligned depth there (mm, 0 = none, row-major; empty for a view without depth); `rays`: the camera's undistorted
+  // ray per pixel (NaN = none).
   // A pixel is laid where its ray meets the plane, unless its depth puts it on another surface.
   void addView(int frame, const cv::Mat& region, std::span<const float> depth, std::span<const iface::vec2> rays,
                const geom::Camera& camera, const geom::Pose& pose);

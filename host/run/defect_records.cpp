@@ -34,12 +34,14 @@ void pointLengths(quantify::DefectRecord& r, const quantify::InstancePoints& pts
 }
 
 // A crack's length from its trace over every view that detected it (crack_trace.h), in place of the views' or
-// the points': the views' median (`length_views_mm`) and the points' stay beside it. Its uncertainty: where each end of the trace
-// stops (a quarter of the masks' agreed width, at least two cells) and 1 % for the smoothing of its meanders.
+// the points': the views' median (`length_views_mm`) and the points' stay beside it. Its uncertainty: where each end
+// of the trace stops (a quarter of the masks' agreed width, at least two cells) and 3 % of the length, the spread
+// of the traces' errors on the development scenes (abutment seeds 31-33 at 1080p: rms 3.0 % over the cracks not
+// split at a junction; with 1 % the truth was inside 33 of 49 intervals).
 void traceLengths(quantify::DefectRecord& r, const quantify::TraceLength& t) {
   const double end = std::max(0.25 * t.widthMm, 2 * t.cellMm);
-  const double u = 1.96 * std::hypot(0.01 * t.length, std::sqrt(2.0) * end);
-  const double ue = 1.96 * std::hypot(0.005 * t.endToEnd, std::sqrt(2.0) * end);
+  const double u = 1.96 * std::hypot(0.03 * t.length, std::sqrt(2.0) * end);
+  const double ue = 1.96 * std::hypot(0.03 * t.endToEnd, std::sqrt(2.0) * end);
   bool hasLength = false, hasEnds = false;
   for (auto& v : r.values) {
     if (v.key == "length_mm") v.value = t.length, v.uncertainty = u, hasLength = true;

@@ -127,6 +127,11 @@ TEST_CASE("a crack no view holds whole is traced whole from its pieces, at its l
   CHECK(t.widthMm > 3);  // the masks' agreed width (9 px at 0.5 mm), not the crack's
   CHECK(t.widthMm < 7);
   CHECK(t.ends.size() == 2);
+  // Views without depth (a dataset of photos) lay every pixel on the plane: the same length on a flat wall.
+  quantify::CrackTrace flat(planeOf(own, r), 0.5);
+  for (std::size_t k = 0; k < r.views.size(); ++k)
+    flat.addView(static_cast<int>(k), region(r, r.views[k], {crack}), {}, r.rays, r.cam, r.views[k].pose);
+  CHECK(std::abs(flat.measure(0.5, own).length - truth) < 0.02 * truth);
 }
 
 TEST_CASE("what one view's mask adds alone is voted out by the views that see it without") {
