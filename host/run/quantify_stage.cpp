@@ -3,16 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <functional>
 #include <mutex>
-#include <numeric>
 #include <optional>
-#include <set>
-#include <unordered_map>
 
 #include "core/classes.h"
-#include "quantify/crack_trace.h"
 
+#include "crack_traces.h"
 #include "defect_records.h"
 #include "measure_view.h"
 #include "progress.h"
@@ -101,149 +97,6 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
   }
 }
 
-// Every crack's trace on its surface, fused over every view that detected it (crack_trace.h): its plane from its
-// points and the cameras that see it, its cells about a pixel's footprint there.
-struct Traces {
-  std::vector<std::optional<quantify::CrackTrace>> byInstance;
-  std::map<int, std::vector<int>> byFrame;  // frame -> the cracks detected there
-};
-Traces startTraces(const FrameSet& frames, const Reconstruction& recon, const cluster::ClusterResult& clusters,
-                   const std::vector<std::vector<ViewHits>>& hits) {
-  Traces t;
-  t.byInstance.resize(hits.size());
-  for (std::size_t i = 0; i < hits.size(); ++i) {
-    const auto& ci = clusters.instances[i];
-    if (!isLineClass(ci.cls) || hits[i].empty()) continue;
-    Eigen::Vector3d toward = Eigen::Vector3d::Zero();
-    std::vector<double> footprint;
-    for (const auto& h : hits[i]) {
-      toward += (recon.poses[h.frame]->center() - ci.centroid).normalized();
-      footprint.push_back(h.distanceMm / frames.camera.fx);
-      t.byFrame[h.frame].push_back(static_cast<int>(i));
-    }
-    std::nth_element(footprint.begin(), footprint.begin() + footprint.size() / 2, footprint.end());
-    // Cells of a pixel's footprint, but not under 0.5 mm: finer adds nothing to a length and costs time at 4K.
-    t.byInstance[i].emplace(quantify::tracePlane(ci.centroid, ci.axes, ci.extent, toward), std::max(0.5, footprint[footprint.size() / 2]));
-  }
-  return t;
-}
-
-// One frame's part of the cracks `cracks` (instance indices) detected there: the mask components `seeds[i]` hit,
-// a component two hit split by the nearest seed (quantify::wholeRegions), whole (not only near the seeds, as a
-// measured view's). The seeds are a crack's points, or its trace where the view saw none of its points.
-void traceFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const FrameProduct& p,
-                const std::vector<InstancePoints>& seeds, const std::vector<int>& cracks, Traces& t) {
-  std::map<int, std::vector<int>> byClass;
-  for (int i : cracks) byClass[seeds[i].cls].push_back(i);
-  for (const auto& [cls, members] : byClass) {
-    std::vector<const InstancePoints*> ptrs;
-    for (int i : members) ptrs.push_back(&seeds[i]);
-    const auto regions = quantify::wholeRegions(ptrs, frames.camera, pose, p.classes, quantify::classComponents(p.classes, cls));
-#pragma omp parallel for schedule(dynamic, 1)
-    for (std::size_t k = 0; k < members.size(); ++k)
-      if (regions[k].pixels > 0) t.byInstance[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose);
-  }
-}
-
-// Cells two cracks' traces both claim go to the one whose views have them more (then the larger share of the views
-// that see them): in a crack network drawn as one mask, a view that sees only one crack's points gives it the
-// whole network, and the views that see the other's points take their part back.
-void settleSharedCells(Traces& t) {
-  constexpr double kVoxelMm = 2;
-  auto voxel = [](const Eigen::Vector3d& w) {
-    const auto q = [](double x) { return static_cast<std::int64_t>(std::floor(x / kVoxelMm)) & 0x1FFFFF; };
-    return (q(w.x()) << 42) | (q(w.y()) << 21) | q(w.z());
-  };
-  struct Claim {
-    int trace = -1, hits = 0;
-    double share = 0;
-  };
-  std::vector<std::vector<quantify::TraceCell>> cells(t.byInstance.size());
-  std::unordered_map<std::int64_t, std::vector<Claim>> claims;
-  for (std::size_t i = 0; i < t.byInstance.size(); ++i) {
-    if (!t.byInstance[i]) continue;
-    cells[i] = t.byInstance[i]->keptCells(0.5);
-    for (const auto& c : cells[i]) {
-      auto& v = claims[voxel(c.world)];
-      const double share = static_cast<double>(c.hits) / std::max(1, c.seen);
-      if (v.empty() || v.back().trace != static_cast<int>(i)) v.push_back({static_cast<int>(i), 0, 0});
-      v.back().hits = std::max(v.back().hits, c.hits), v.back().share = std::max(v.back().share, share);
-    }
-  }
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    std::vector<std::int64_t> lost;
-    for (const auto& c : cells[i]) {
-      const auto& v = claims.at(voxel(c.world));
-      if (v.size() < 2) continue;
-      const auto best = std::max_element(v.begin(), v.end(), [](const Claim& a, const Claim& b) {
-        if (a.hits != b.hits) return a.hits < b.hits;
-        if (a.share != b.share) return a.share < b.share;
-        return a.trace > b.trace;
-      });
-      if (best->trace != static_cast<int>(i)) lost.push_back(c.key);
-    }
-    if (!lost.empty()) t.byInstance[i]->exclude(std::move(lost));
-  }
-}
-
-// The views that detected a crack where its points are not (the vote keeps a point only where half the views that
-// see it detected it, so a long crack's points stop short): its trace so far looked for in every view that has
-// not added a part, and each view whose crack mask holds enough of it adds its own, its components split between
-// every crack seen there by their points and traces.
-void growTraces(const FrameSet& frames, const Reconstruction& recon, const std::vector<InstancePoints>& inst, Traces& t) {
-  std::vector<InstancePoints> seeds(t.byInstance.size());
-  std::vector<std::size_t> traceFrom(t.byInstance.size(), 0);  // where the trace's points start among the seeds
-  std::vector<std::vector<Eigen::Vector3f>> probes(t.byInstance.size());  // a few hundred, for the frustum test
-  for (std::size_t i = 0; i < t.byInstance.size(); ++i) {
-    if (!t.byInstance[i]) continue;
-    seeds[i].cls = inst[i].cls;
-    seeds[i].points = inst[i].points;
-    traceFrom[i] = seeds[i].points.size();
-    const auto tp = t.byInstance[i]->keptPoints(0.5, 2);
-    seeds[i].points.insert(seeds[i].points.end(), tp.begin(), tp.end());
-    for (std::size_t k = traceFrom[i]; k < seeds[i].points.size(); k += std::max<std::size_t>(1, tp.size() / 300))
-      probes[i].push_back(seeds[i].points[k]);
-  }
-  for (int frame : recon.used()) {
-    const geom::Pose& pose = *recon.poses[frame];
-    std::vector<int> candidates;
-    for (std::size_t i = 0; i < t.byInstance.size(); ++i) {
-      if (!t.byInstance[i] || t.byInstance[i]->hasFrame(frame)) continue;
-      for (const auto& q : probes[i]) {
-        const Eigen::Vector3d pc = pose.apply(q.cast<double>());
-        const auto px = pc.z() > 0 ? frames.camera.project(pc) : std::nullopt;
-        if (px && frames.camera.inside(*px)) {
-          candidates.push_back(static_cast<int>(i));
-          break;
-        }
-      }
-    }
-    if (candidates.empty()) continue;
-    const FrameProduct p = frames.load(frame, kClasses | kDepth);
-    std::vector<std::vector<ViewHits>> h;
-    quantify::addViewHits(seeds, frames.camera, pose, p.classes, frame, h);
-    std::vector<int> present, added;
-    for (std::size_t i = 0; i < seeds.size(); ++i) {
-      if (h[i].empty()) continue;
-      const bool candidate = std::find(candidates.begin(), candidates.end(), static_cast<int>(i)) != candidates.end();
-      if (candidate && h[i].front().hits < std::max<double>(20, 0.01 * (seeds[i].points.size() - traceFrom[i]))) continue;
-      present.push_back(static_cast<int>(i));
-      if (candidate) added.push_back(static_cast<int>(present.size()) - 1);
-    }
-    if (added.empty()) continue;
-    std::map<int, std::vector<int>> byClass;  // class -> indices into present
-    for (std::size_t k = 0; k < present.size(); ++k) byClass[seeds[present[k]].cls].push_back(static_cast<int>(k));
-    for (const auto& [cls, members] : byClass) {
-      std::vector<const InstancePoints*> ptrs;
-      for (int k : members) ptrs.push_back(&seeds[present[k]]);
-      const auto regions = quantify::wholeRegions(ptrs, frames.camera, pose, p.classes, quantify::classComponents(p.classes, cls));
-      for (std::size_t m = 0; m < members.size(); ++m)
-        if (std::find(added.begin(), added.end(), members[m]) != added.end() && regions[m].pixels > 0)
-          t.byInstance[present[members[m]]]->addView(frame, regions[m].mask, p.depth, frames.rays, frames.camera, pose);
-    }
-  }
-}
-
 // Every crack's width, fused over the views it was measured in, after calibrating the run on all of them.
 struct Widths {
   quantify::WidthCalibration calibration;
@@ -265,73 +118,6 @@ Widths crackWidths(const Reconstruction& recon, const Measurements& m, const qua
 }
 
 }  // namespace
-
-// Every crack's trace (crack_trace.h): laid from the views that detected its points, the cells two claim
-// settled, grown into the views that detected it beyond its points, settled again, measured.
-std::vector<std::optional<quantify::TraceLength>> crackTraces(const FrameSet& frames, const Reconstruction& recon,
-                                                              const cluster::ClusterResult& clusters,
-                                                              const std::vector<InstancePoints>& inst,
-                                                              const std::vector<std::vector<ViewHits>>& hits) {
-  Traces traces = startTraces(frames, recon, clusters, hits);
-  {
-    Progress bar("trace", traces.byFrame.size());
-    for (const auto& [frame, cracks] : traces.byFrame) {
-      const FrameProduct p = frames.load(frame, kClasses | kDepth);
-      traceFrame(frames, frame, *recon.poses[frame], p, inst, cracks, traces);
-      bar.tick();
-    }
-  }
-  settleSharedCells(traces);
-  growTraces(frames, recon, inst, traces);
-  settleSharedCells(traces);
-  std::vector<std::optional<quantify::TraceLength>> out(inst.size());
-  for (std::size_t i = 0; i < inst.size(); ++i)
-    if (traces.byInstance[i]) out[i] = traces.byInstance[i]->measure(0.5, inst[i].points);
-  return out;
-}
-
-// Cracks measured in pieces joined (issue 16: the vote leaves gaps where fewer than half the views detected a
-// crack, and its pieces' traces meet there): instances of one class whose traces join, grouped transitively; each
-// group one instance with the joined trace. `groups` stays empty when nothing joins.
-struct Joined {
-  std::vector<std::vector<int>> groups;
-  std::vector<std::optional<quantify::TraceLength>> traces;
-};
-Joined joinPieces(const cluster::ClusterResult& clusters, const std::vector<std::optional<quantify::TraceLength>>& traces) {
-  const int n = static_cast<int>(traces.size());
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  const std::function<int(int)> root = [&](int a) { return parent[a] == a ? a : parent[a] = root(parent[a]); };
-  bool any = false;
-  for (int a = 0; a < n; ++a)
-    for (int b = a + 1; b < n; ++b)
-      if (traces[a] && traces[b] && clusters.instances[a].cls == clusters.instances[b].cls && traces[a]->length > 0 &&
-          traces[b]->length > 0 && quantify::tracesJoin(*traces[a], *traces[b]) && root(a) != root(b)) {
-        parent[root(b)] = root(a);
-        any = true;
-      }
-  Joined j;
-  if (!any) return j;
-  std::map<int, int> groupOf;
-  for (int a = 0; a < n; ++a) {
-    const auto [it, fresh] = groupOf.try_emplace(root(a), static_cast<int>(j.groups.size()));
-    if (fresh) j.groups.emplace_back();
-    j.groups[it->second].push_back(a);
-  }
-  for (const auto& g : j.groups) {
-    if (g.size() == 1) {
-      j.traces.push_back(traces[g.front()]);
-      continue;
-    }
-    std::vector<const quantify::TraceLength*> pieces;
-    for (int k : g) pieces.push_back(&*traces[k]);
-    j.traces.push_back(quantify::joinTraces(pieces));
-    std::string ids;
-    for (int k : g) ids += (ids.empty() ? "" : ", ") + std::to_string(clusters.instances[k].id);
-    spdlog::info("quantify: crack pieces {} joined (their traces meet): {:.0f} mm", ids, j.traces.back()->length);
-  }
-  return j;
-}
 
 Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
                          const VoteResult& votes, const cluster::ClusterResult& clustered) {

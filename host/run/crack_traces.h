@@ -1,0 +1,31 @@
+// Every crack's trace on its surface fused over every view that detected it (quantify/crack_trace.h), for the
+// quantify stage: laid from the views its points land in, grown into the views that detected it beyond them, the
+// cells two cracks claim settled, measured; and the pieces of one crack whose traces meet joined.
+#pragma once
+#include <optional>
+#include <vector>
+
+#include "cluster/instances.h"
+#include "frames_stage.h"
+#include "quantify/crack_trace.h"
+#include "quantify/views.h"
+#include "reconstruct_stage.h"
+
+namespace dm::run {
+
+// Per instance (cluster order): its trace's length, for cracks detected in some view (`hits`: per instance, the
+// views its points land on a mask of its class in).
+std::vector<std::optional<quantify::TraceLength>> crackTraces(const FrameSet& frames, const Reconstruction& recon,
+                                                              const cluster::ClusterResult& clusters,
+                                                              const std::vector<quantify::InstancePoints>& inst,
+                                                              const std::vector<std::vector<quantify::ViewHits>>& hits);
+
+// The instances regrouped where cracks' traces join (quantify::tracesJoin, transitively), each group with its
+// joined trace; `groups` empty when nothing joins.
+struct Joined {
+  std::vector<std::vector<int>> groups;
+  std::vector<std::optional<quantify::TraceLength>> traces;
+};
+Joined joinPieces(const cluster::ClusterResult& clusters, const std::vector<std::optional<quantify::TraceLength>>& traces);
+
+}  // namespace dm::run
