@@ -23,6 +23,26 @@ void forEachHit(const InstancePoints& inst, const geom::Camera& cam, const geom:
   }
 }
 
+// Where an instance's projected points land on its class's mask, and the components (`labels`) at least
+// `minShare` of those hits fall in (sorted).
+struct ComponentHits {
+  std::vector<cv::Point> pixels;
+  std::vector<int> chosen;
+};
+ComponentHits componentHits(const InstancePoints& inst, const geom::Camera& camera, const geom::Pose& pose,
+                            const cv::Mat& mask, const cv::Mat& labels, double minShare) {
+  ComponentHits h;
+  std::map<int, int> count;
+  forEachHit(inst, camera, pose, mask, [&](int u, int v, double) {
+    h.pixels.emplace_back(u, v);
+    ++count[labels.at<int>(v, u)];
+  });
+  const double total = static_cast<double>(h.pixels.size());
+  for (const auto& [label, c] : count)
+    if (label != 0 && c >= std::max(1.0, minShare * total)) h.chosen.push_back(label);
+  return h;
+}
+
 }  // namespace
 
 void addViewHits(const std::vector<InstancePoints>& instances, const geom::Camera& camera, const geom::Pose& pose,
@@ -109,21 +129,16 @@ cv::Mat classComponents(const cv::Mat& mask, int cls) {
 Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
                 double minShare, const cv::Mat* owners, int owner, int nearPx, const cv::Mat& components) {
   const cv::Mat labels = components.empty() ? classComponents(mask, inst.cls) : components;
-  std::map<int, int> count;
-  int total = 0;
+  const ComponentHits h = componentHits(inst, camera, pose, mask, labels, minShare);
+  const std::vector<int>& chosen = h.chosen;
   cv::Mat near;
-  if (nearPx > 0) near = cv::Mat::zeros(mask.size(), CV_8U);
-  forEachHit(inst, camera, pose, mask, [&](int u, int v, double) {
-    ++count[labels.at<int>(v, u)];
-    ++total;
-    if (nearPx > 0) cv::circle(near, {u, v}, nearPx, 255, cv::FILLED);
-  });
+  if (nearPx > 0) {
+    near = cv::Mat::zeros(mask.size(), CV_8U);
+    for (const auto& q : h.pixels) cv::circle(near, q, nearPx, 255, cv::FILLED);
+  }
   Region r;
   r.mask = cv::Mat::zeros(mask.size(), CV_8U);
-  r.hits = total;
-  std::vector<int> chosen;  // sorted labels
-  for (const auto& [label, c] : count)
-    if (label != 0 && c >= std::max(1.0, minShare * total)) chosen.push_back(label);
+  r.hits = static_cast<int>(h.pixels.size());
   r.components = static_cast<int>(chosen.size());
   if (!chosen.empty())
     for (int y = 0; y < mask.rows; ++y) {
@@ -146,16 +161,11 @@ std::vector<Region> wholeRegions(const std::vector<const InstancePoints*>& insta
   std::vector<std::vector<cv::Point>> hitsOf(n);
   std::map<int, std::vector<int>> ownersOf;  // component -> the instances that chose it
   for (std::size_t i = 0; i < n; ++i) {
-    std::map<int, int> count;
-    int total = 0;
-    forEachHit(*instances[i], camera, pose, mask, [&](int u, int v, double) {
-      hitsOf[i].emplace_back(u, v);
-      ++count[labels.at<int>(v, u)];
-      ++total;
-    });
-    out[i].hits = total;
-    for (const auto& [label, c] : count)
-      if (label != 0 && c >= std::max(1.0, minShare * total)) ownersOf[label].push_back(static_cast<int>(i)), ++out[i].components;
+    ComponentHits h = componentHits(*instances[i], camera, pose, mask, labels, minShare);
+    out[i].hits = static_cast<int>(h.pixels.size());
+    out[i].components = static_cast<int>(h.chosen.size());
+    for (int label : h.chosen) ownersOf[label].push_back(static_cast<int>(i));
+    hitsOf[i] = std::move(h.pixels);
   }
   for (auto& r : out) r.mask = cv::Mat::zeros(mask.size(), CV_8U);
   if (ownersOf.empty()) return out;
