@@ -2,12 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <map>
-#include <numeric>
 #include <set>
 #include <opencv2/imgproc.hpp>
 
+#include "cluster/union_find.h"
 #include "skeleton.h"
 
 namespace dm::quantify {
@@ -130,7 +129,7 @@ std::vector<TraceCell> CrackTrace::keptCells(double tau) const {
     c.hits = static_cast<int>(j - i);
     i = j;
     if (std::binary_search(excluded_.begin(), excluded_.end(), c.key)) continue;
-    c.world = plane_.origin + (keyA(c.key) + 0.5) * cell_ * plane_.u + (keyB(c.key) + 0.5) * cell_ * plane_.v;
+    c.world = onPlane((keyA(c.key) + 0.5) * cell_, (keyB(c.key) + 0.5) * cell_);
     c.seen = c.hits;
     if (c.hits < static_cast<int>(views_.size())) {
       c.seen = 0;
@@ -170,7 +169,7 @@ std::vector<Eigen::Vector3f> CrackTrace::keptPoints(double tau, int step) const 
   for (int y = 0; y < k.rows; y += step)
     for (int x = 0; x < k.cols; x += step)
       if (k.at<uchar>(y, x))
-        out.push_back((plane_.origin + (u0 + (x + 0.5) * cell_) * plane_.u + (v0 + (y + 0.5) * cell_) * plane_.v).cast<float>());
+        out.push_back(onPlane(u0 + (x + 0.5) * cell_, v0 + (y + 0.5) * cell_).cast<float>());
   return out;
 }
 
@@ -188,6 +187,105 @@ cv::Point2d directionInto(const std::vector<cv::Point>& px, bool atStart, int sp
   const cv::Point2d d = atStart ? cv::Point2d(px[m] - px[0]) : cv::Point2d(px[n - 1 - m] - px[n - 1]);
   const double l = cv::norm(d);
   return l > 0 ? d / l : cv::Point2d(0, 0);
+}
+
+// The chains the crack's own points (`own`: raster cells) lie along, on at least 30 % of each in 10 mm stretches
+// (`binCells`), within `widthCells` of it: a junction's points reach a few mm into every chain that leaves it.
+std::vector<char> chainsAlong(const Skeleton& sk, cv::Size size, const std::vector<cv::Point>& own, double widthCells,
+                              double binCells) {
+  const std::size_t nc = sk.chains.size();
+  std::vector<char> keep(nc, 0);
+  if (own.empty()) return keep;
+  cv::Mat seeds(size, CV_8U, cv::Scalar(255));
+  cv::Mat chainOf(size, CV_32S, cv::Scalar(-1)), indexOf(size, CV_32S, cv::Scalar(-1));
+  for (std::size_t k = 0; k < nc; ++k)
+    for (std::size_t i = 0; i < sk.chains[k].pixels.size(); ++i) {
+      const cv::Point p = sk.chains[k].pixels[i];
+      seeds.at<uchar>(p) = 0, chainOf.at<int>(p) = static_cast<int>(k), indexOf.at<int>(p) = static_cast<int>(i);
+    }
+  cv::Mat d, lab;
+  cv::distanceTransform(seeds, d, lab, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  std::vector<cv::Point> pixelOfLabel;
+  for (int y = 0; y < seeds.rows; ++y)
+    for (int x = 0; x < seeds.cols; ++x)
+      if (!seeds.at<uchar>(y, x)) {
+        const int l = lab.at<int>(y, x);
+        if (l >= static_cast<int>(pixelOfLabel.size())) pixelOfLabel.resize(l + 1, cv::Point(-1, -1));
+        pixelOfLabel[l] = cv::Point(x, y);
+      }
+  std::vector<std::set<int>> covered(nc);
+  for (const auto& q : own) {
+    if (q.x < 0 || q.y < 0 || q.x >= size.width || q.y >= size.height || d.at<float>(q) > widthCells) continue;
+    const int l = lab.at<int>(q);
+    if (l < 0 || l >= static_cast<int>(pixelOfLabel.size()) || pixelOfLabel[l].x < 0) continue;
+    const cv::Point p = pixelOfLabel[l];
+    covered[chainOf.at<int>(p)].insert(static_cast<int>(indexOf.at<int>(p) / binCells));
+  }
+  for (std::size_t k = 0; k < nc; ++k) {
+    const int bins = static_cast<int>(std::ceil(sk.chains[k].pixels.size() / binCells));
+    keep[k] = !covered[k].empty() && covered[k].size() >= 0.3 * bins;
+  }
+  return keep;
+}
+
+// From the chains `keep` on through each junction along the chain that continues one within 30 degrees (directions
+// over `span` cells); a branch that leaves at a junction (a T's bar, another crack of the network that no instance
+// of its own claims) is not taken. A junction thins into a few nodes joined by chains shorter than `span`: those
+// nodes are one junction, its short chains inside it, counted where two taken chains pass through it. With no
+// chain to start from, every chain but those inside junctions.
+void continueThroughJunctions(const Skeleton& sk, int span, std::vector<char>& keep) {
+  const std::size_t nc = sk.chains.size();
+  cluster::UnionFind hub(sk.nodes.size());
+  std::vector<char> inner(nc, 0);
+  for (std::size_t k = 0; k < nc; ++k) {
+    const auto& c = sk.chains[k];
+    if (c.nodeA < 0 || c.nodeB < 0 || static_cast<int>(c.pixels.size()) >= span) continue;
+    if (sk.nodeDegree[c.nodeA] < 3 && sk.nodeDegree[c.nodeB] < 3) continue;
+    inner[k] = 1;
+    hub.unite(c.nodeA, c.nodeB);
+  }
+  for (std::size_t k = 0; k < nc; ++k)
+    if (inner[k]) keep[k] = 0;
+  if (std::none_of(keep.begin(), keep.end(), [](char c) { return c; }))
+    for (std::size_t k = 0; k < nc; ++k) keep[k] = !inner[k];
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (std::size_t k = 0; k < nc; ++k) {
+      if (!keep[k] || inner[k]) continue;
+      for (int end = 0; end < 2; ++end) {
+        const int node = end == 0 ? sk.chains[k].nodeA : sk.chains[k].nodeB;
+        if (node < 0) continue;
+        const cv::Point2d leaving = -directionInto(sk.chains[k].pixels, end == 0, span);
+        int best = -1;
+        double bestCos = std::cos(30 * M_PI / 180);
+        for (std::size_t m = 0; m < nc; ++m) {
+          if (keep[m] || inner[m] || m == k) continue;
+          for (int e2 = 0; e2 < 2; ++e2) {
+            const int n2 = e2 == 0 ? sk.chains[m].nodeA : sk.chains[m].nodeB;
+            if (n2 < 0 || hub.find(n2) != hub.find(node)) continue;
+            const double c = leaving.dot(directionInto(sk.chains[m].pixels, e2 == 0, span));
+            if (c > bestCos) bestCos = c, best = static_cast<int>(m);
+          }
+        }
+        if (best >= 0) keep[best] = 1, grew = true;
+      }
+    }
+  }
+  std::map<int, int> through;
+  for (std::size_t k = 0; k < nc; ++k)
+    if (keep[k])
+      for (int node : {sk.chains[k].nodeA, sk.chains[k].nodeB})
+        if (node >= 0) ++through[hub.find(node)];
+  for (std::size_t k = 0; k < nc; ++k)
+    if (inner[k] && through[hub.find(sk.chains[k].nodeA)] >= 2) keep[k] = 1;
+}
+
+// The largest distance between two of the ends (mm).
+double farthestApart(const std::vector<TraceEnd>& ends) {
+  double d = 0;
+  for (std::size_t i = 0; i < ends.size(); ++i)
+    for (std::size_t k = i + 1; k < ends.size(); ++k) d = std::max(d, (ends[i].at - ends[k].at).norm());
+  return d;
 }
 
 }  // namespace
@@ -214,128 +312,42 @@ TraceLength CrackTrace::measure(double tau, const std::vector<Eigen::Vector3f>& 
   const double widthCells = widths[widths.size() / 2];
   out.widthMm = widthCells * cell_;
 
-  // Which chains are the crack's: those its own points lie on, and from them on through each node along the chain
-  // that continues them within 30 degrees; a branch that leaves at a junction (a T's bar, another crack of the
-  // network that no instance of its own claims) is not measured as this crack.
-  const std::size_t nc = sk.chains.size();
-  std::vector<char> keep(nc, 0);
-  if (!own.empty()) {
-    cv::Mat seeds(band.size(), CV_8U, cv::Scalar(255));
-    cv::Mat chainOf(band.size(), CV_32S, cv::Scalar(-1)), indexOf(band.size(), CV_32S, cv::Scalar(-1));
-    for (std::size_t k = 0; k < nc; ++k)
-      for (std::size_t i = 0; i < sk.chains[k].pixels.size(); ++i) {
-        const cv::Point p = sk.chains[k].pixels[i];
-        seeds.at<uchar>(p) = 0, chainOf.at<int>(p) = static_cast<int>(k), indexOf.at<int>(p) = static_cast<int>(i);
-      }
-    cv::Mat d, lab;
-    cv::distanceTransform(seeds, d, lab, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
-    std::vector<cv::Point> pixelOfLabel;
-    for (int y = 0; y < seeds.rows; ++y)
-      for (int x = 0; x < seeds.cols; ++x)
-        if (!seeds.at<uchar>(y, x)) {
-          const int l = lab.at<int>(y, x);
-          if (l >= static_cast<int>(pixelOfLabel.size())) pixelOfLabel.resize(l + 1, cv::Point(-1, -1));
-          pixelOfLabel[l] = cv::Point(x, y);
-        }
-    // A chain is the crack's where its points lie along at least 30 % of it (in 10 mm stretches): a junction's
-    // points reach a few mm into every chain that leaves it.
-    const double binCells = 10 / cell_;
-    std::vector<std::set<int>> covered(nc);
-    for (const auto& q : own) {
-      const Vector3d w = q.cast<double>() - plane_.origin;
-      const int x = static_cast<int>(std::floor((w.dot(plane_.u) - u0) / cell_));
-      const int y = static_cast<int>(std::floor((w.dot(plane_.v) - v0) / cell_));
-      if (x < 0 || y < 0 || x >= band.cols || y >= band.rows || d.at<float>(y, x) > widthCells) continue;
-      const int l = lab.at<int>(y, x);
-      if (l < 0 || l >= static_cast<int>(pixelOfLabel.size()) || pixelOfLabel[l].x < 0) continue;
-      const cv::Point p = pixelOfLabel[l];
-      covered[chainOf.at<int>(p)].insert(static_cast<int>(indexOf.at<int>(p) / binCells));
-    }
-    for (std::size_t k = 0; k < nc; ++k) {
-      const int bins = static_cast<int>(std::ceil(sk.chains[k].pixels.size() / binCells));
-      keep[k] = !covered[k].empty() && covered[k].size() >= 0.3 * bins;
-    }
+  // Which chains are the crack's: those its own points lie along, and their straight continuations.
+  std::vector<cv::Point> ownCells;
+  for (const auto& q : own) {
+    const Vector3d w = q.cast<double>() - plane_.origin;
+    ownCells.emplace_back(static_cast<int>(std::floor((w.dot(plane_.u) - u0) / cell_)),
+                          static_cast<int>(std::floor((w.dot(plane_.v) - v0) / cell_)));
   }
-  if (std::none_of(keep.begin(), keep.end(), [](char c) { return c; })) std::fill(keep.begin(), keep.end(), 1);
+  std::vector<char> keep = chainsAlong(sk, band.size(), ownCells, widthCells, 10 / cell_);
   const int span = std::max(6, static_cast<int>(std::lround(1.5 * widthCells)));
-  // A junction thins into a few nodes joined by chains shorter than the band is wide: those nodes are one
-  // junction (`hub`), their short chains inside it, and directions are taken on the chains that leave it.
-  std::vector<int> hub(sk.nodes.size());
-  for (std::size_t k = 0; k < hub.size(); ++k) hub[k] = static_cast<int>(k);
-  const std::function<int(int)> root = [&](int a) { return hub[a] == a ? a : hub[a] = root(hub[a]); };
-  std::vector<char> inner(nc, 0);
-  for (std::size_t k = 0; k < nc; ++k) {
-    const auto& c = sk.chains[k];
-    if (c.nodeA < 0 || c.nodeB < 0 || static_cast<int>(c.pixels.size()) >= span) continue;
-    if (sk.nodeDegree[c.nodeA] < 3 && sk.nodeDegree[c.nodeB] < 3) continue;
-    inner[k] = 1;
-    hub[root(c.nodeA)] = root(c.nodeB);
-  }
-  for (std::size_t k = 0; k < nc; ++k)
-    if (inner[k]) keep[k] = 0;
-  if (std::none_of(keep.begin(), keep.end(), [](char c) { return c; }))
-    for (std::size_t k = 0; k < nc; ++k) keep[k] = !inner[k];
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (std::size_t k = 0; k < nc; ++k) {
-      if (!keep[k] || inner[k]) continue;
-      for (int end = 0; end < 2; ++end) {
-        const int node = end == 0 ? sk.chains[k].nodeA : sk.chains[k].nodeB;
-        if (node < 0) continue;
-        const cv::Point2d leaving = -directionInto(sk.chains[k].pixels, end == 0, span);
-        int best = -1;
-        double bestCos = std::cos(30 * M_PI / 180);
-        for (std::size_t m = 0; m < nc; ++m) {
-          if (keep[m] || inner[m] || m == k) continue;
-          for (int e2 = 0; e2 < 2; ++e2) {
-            const int n2 = e2 == 0 ? sk.chains[m].nodeA : sk.chains[m].nodeB;
-            if (n2 < 0 || root(n2) != root(node)) continue;
-            const double c = leaving.dot(directionInto(sk.chains[m].pixels, e2 == 0, span));
-            if (c > bestCos) bestCos = c, best = static_cast<int>(m);
-          }
-        }
-        if (best >= 0) keep[best] = 1, grew = true;
-      }
-    }
-  }
-  // A junction's inner chains count where two measured chains pass through it.
-  std::map<int, int> through;
-  for (std::size_t k = 0; k < nc; ++k)
-    if (keep[k])
-      for (int node : {sk.chains[k].nodeA, sk.chains[k].nodeB})
-        if (node >= 0) ++through[root(node)];
-  for (std::size_t k = 0; k < nc; ++k)
-    if (inner[k] && through[root(sk.chains[k].nodeA)] >= 2) keep[k] = 1;
+  continueThroughJunctions(sk, span, keep);
+
   std::vector<std::vector<cv::Point2d>> sm;
   const auto lengths = chainLengths(sk, cell_, &sm);
   std::vector<int> deg(sk.nodes.size(), 0);
   for (const auto& c : sk.chains)
     if (c.nodeA >= 0 && c.nodeB >= 0) ++deg[c.nodeA], ++deg[c.nodeB];
-  std::vector<cv::Point2d> ends;
-  for (std::size_t k = 0; k < nc; ++k) {
+  const int every = std::max(1, static_cast<int>(std::lround(1 / cell_)));
+  auto world = [&](const cv::Point2d& cellAt) { return onPlane(u0 + (cellAt.x + 0.5) * cell_, v0 + (cellAt.y + 0.5) * cell_); };
+  for (std::size_t k = 0; k < sk.chains.size(); ++k) {
     if (!keep[k]) continue;
     out.length += lengths[k];
-    const int every = std::max(1, static_cast<int>(std::lround(1 / cell_)));
-    for (std::size_t i = 0; i < sm[k].size(); i += every)
-      out.line.push_back(plane_.origin + (u0 + (sm[k][i].x + 0.5) * cell_) * plane_.u + (v0 + (sm[k][i].y + 0.5) * cell_) * plane_.v);
+    for (std::size_t i = 0; i < sm[k].size(); i += every) out.line.push_back(world(sm[k][i]));
     // A skeleton stops at the centre of the last disc the band holds, its radius short of the band's tip.
     for (int end = 0; end < 2; ++end) {
       const int node = end == 0 ? sk.chains[k].nodeA : sk.chains[k].nodeB;
       if (node < 0 || deg[node] != 1 || sm[k].empty()) continue;
-      const double radius = dist.at<float>(sk.nodes[node]) * cell_;
-      out.length += radius;
-      const cv::Point2d at = end == 0 ? sm[k].front() : sm[k].back();
-      ends.push_back(at * cell_);
-      const cv::Point2d away = -directionInto(sk.chains[k].pixels, end == 0, span);
       TraceEnd e;
-      e.at = plane_.origin + (u0 + (at.x + 0.5) * cell_) * plane_.u + (v0 + (at.y + 0.5) * cell_) * plane_.v;
+      e.radiusMm = dist.at<float>(sk.nodes[node]) * cell_;
+      e.at = world(end == 0 ? sm[k].front() : sm[k].back());
+      const cv::Point2d away = -directionInto(sk.chains[k].pixels, end == 0, span);
       e.outward = (away.x * plane_.u + away.y * plane_.v).normalized();
-      e.radiusMm = radius;
+      out.length += e.radiusMm;
       out.ends.push_back(e);
     }
   }
-  for (std::size_t i = 0; i < ends.size(); ++i)
-    for (std::size_t k = i + 1; k < ends.size(); ++k) out.endToEnd = std::max(out.endToEnd, cv::norm(ends[i] - ends[k]));
+  out.endToEnd = farthestApart(out.ends);
   out.cells = cv::countNonZero(band);
   return out;
 }
@@ -351,14 +363,12 @@ bool thirdArm(const TraceLength& a, const TraceLength& b, const Vector3d& m, dou
     for (const auto& p : t->line)
       if (const double r = (p - m).norm(); r >= inner && r <= outer) ring.push_back(p);
     // Runs: points closer than 2.5 mm (the line's points are about 1 mm apart) are one.
-    std::vector<int> parent(ring.size());
-    std::iota(parent.begin(), parent.end(), 0);
-    const std::function<int(int)> root = [&](int x) { return parent[x] == x ? x : parent[x] = root(parent[x]); };
+    cluster::UnionFind uf(ring.size());
     int runs = static_cast<int>(ring.size());
     for (std::size_t i = 0; i < ring.size(); ++i)
       for (std::size_t k = i + 1; k < ring.size(); ++k)
-        if ((ring[i] - ring[k]).norm() < 2.5 && root(static_cast<int>(i)) != root(static_cast<int>(k)))
-          parent[root(static_cast<int>(k))] = root(static_cast<int>(i)), --runs;
+        if ((ring[i] - ring[k]).norm() < 2.5 && uf.find(static_cast<int>(i)) != uf.find(static_cast<int>(k)))
+          uf.unite(static_cast<int>(i), static_cast<int>(k)), --runs;
     if (runs > 1) return true;
   }
   return false;
@@ -417,8 +427,7 @@ TraceLength joinTraces(const std::vector<const TraceLength*>& pieces) {
   }
   for (std::size_t i = 0; i < ends.size(); ++i)
     if (!used[i]) out.ends.push_back(ends[i]);
-  for (std::size_t i = 0; i < out.ends.size(); ++i)
-    for (std::size_t j = i + 1; j < out.ends.size(); ++j) out.endToEnd = std::max(out.endToEnd, (out.ends[i].at - out.ends[j].at).norm());
+  out.endToEnd = farthestApart(out.ends);
   return out;
 }
 

@@ -105,6 +105,8 @@ class CrackTrace {
     std::vector<std::int64_t> cells;  // sorted keys of the cells its region covers
   };
   bool sees(const View& v, const Eigen::Vector3d& world) const;
+  // The world point at plane coordinates (u, v) (mm).
+  Eigen::Vector3d onPlane(double u, double v) const { return plane_.origin + u * plane_.u + v * plane_.v; }
 
   TracePlane plane_;
   double cell_;

@@ -4,11 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <map>
-#include <numeric>
 #include <unordered_map>
 
+#include "cluster/union_find.h"
 #include "core/classes.h"
 #include "progress.h"
 
@@ -46,20 +45,23 @@ Traces startTraces(const FrameSet& frames, const Reconstruction& recon, const cl
   return t;
 }
 
-// One frame's part of the cracks `cracks` (instance indices) detected there: the mask components `seeds[i]` hit,
-// a component two hit split by the nearest seed (quantify::wholeRegions), whole (not only near the seeds, as a
-// measured view's). The seeds are a crack's points, or its trace where the view saw none of its points.
+// One frame's part of the cracks `add` (instance indices) detected there: the mask components `seeds[i]` hit, a
+// component two of `present` (the cracks seen there, `add` among them) hit split by the nearest seed
+// (quantify::wholeRegions), whole (not only near the seeds, as a measured view's). The seeds are a crack's points,
+// and its trace where the view is looked in for what it detected beyond them.
 void traceFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const FrameProduct& p,
-                const std::vector<InstancePoints>& seeds, const std::vector<int>& cracks, Traces& t) {
+                const std::vector<InstancePoints>& seeds, const std::vector<int>& present, const std::vector<int>& add,
+                Traces& t) {
   std::map<int, std::vector<int>> byClass;
-  for (int i : cracks) byClass[seeds[i].cls].push_back(i);
+  for (int i : present) byClass[seeds[i].cls].push_back(i);
   for (const auto& [cls, members] : byClass) {
     std::vector<const InstancePoints*> ptrs;
     for (int i : members) ptrs.push_back(&seeds[i]);
     const auto regions = quantify::wholeRegions(ptrs, frames.camera, pose, p.classes, quantify::classComponents(p.classes, cls));
 #pragma omp parallel for schedule(dynamic, 1)
     for (std::size_t k = 0; k < members.size(); ++k)
-      if (regions[k].pixels > 0) t.byInstance[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose);
+      if (regions[k].pixels > 0 && std::binary_search(add.begin(), add.end(), members[k]))
+        t.byInstance[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose);
   }
 }
 
@@ -140,25 +142,15 @@ void growTraces(const FrameSet& frames, const Reconstruction& recon, const std::
     const FrameProduct p = frames.load(frame, kClasses | kDepth);
     std::vector<std::vector<ViewHits>> h;
     quantify::addViewHits(seeds, frames.camera, pose, p.classes, frame, h);
-    std::vector<int> present, added;
+    std::vector<int> present, added;  // ascending
     for (std::size_t i = 0; i < seeds.size(); ++i) {
       if (h[i].empty()) continue;
       const bool candidate = std::find(candidates.begin(), candidates.end(), static_cast<int>(i)) != candidates.end();
       if (candidate && h[i].front().hits < std::max<double>(20, 0.01 * (seeds[i].points.size() - traceFrom[i]))) continue;
       present.push_back(static_cast<int>(i));
-      if (candidate) added.push_back(static_cast<int>(present.size()) - 1);
+      if (candidate) added.push_back(static_cast<int>(i));
     }
-    if (added.empty()) continue;
-    std::map<int, std::vector<int>> byClass;  // class -> indices into present
-    for (std::size_t k = 0; k < present.size(); ++k) byClass[seeds[present[k]].cls].push_back(static_cast<int>(k));
-    for (const auto& [cls, members] : byClass) {
-      std::vector<const InstancePoints*> ptrs;
-      for (int k : members) ptrs.push_back(&seeds[present[k]]);
-      const auto regions = quantify::wholeRegions(ptrs, frames.camera, pose, p.classes, quantify::classComponents(p.classes, cls));
-      for (std::size_t m = 0; m < members.size(); ++m)
-        if (std::find(added.begin(), added.end(), members[m]) != added.end() && regions[m].pixels > 0)
-          t.byInstance[present[members[m]]]->addView(frame, regions[m].mask, p.depth, frames.rays, frames.camera, pose);
-    }
+    if (!added.empty()) traceFrame(frames, frame, pose, p, seeds, present, added, t);
   }
 }
 
@@ -175,7 +167,7 @@ std::vector<std::optional<quantify::TraceLength>> crackTraces(const FrameSet& fr
     Progress bar("trace", traces.byFrame.size());
     for (const auto& [frame, cracks] : traces.byFrame) {
       const FrameProduct p = frames.load(frame, kClasses | kDepth);
-      traceFrame(frames, frame, *recon.poses[frame], p, inst, cracks, traces);
+      traceFrame(frames, frame, *recon.poses[frame], p, inst, cracks, cracks, traces);
       bar.tick();
     }
   }
@@ -193,22 +185,20 @@ std::vector<std::optional<quantify::TraceLength>> crackTraces(const FrameSet& fr
 // group one instance with the joined trace. `groups` stays empty when nothing joins.
 Joined joinPieces(const cluster::ClusterResult& clusters, const std::vector<std::optional<quantify::TraceLength>>& traces) {
   const int n = static_cast<int>(traces.size());
-  std::vector<int> parent(n);
-  std::iota(parent.begin(), parent.end(), 0);
-  const std::function<int(int)> root = [&](int a) { return parent[a] == a ? a : parent[a] = root(parent[a]); };
+  cluster::UnionFind uf(n);
   bool any = false;
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
       if (traces[a] && traces[b] && clusters.instances[a].cls == clusters.instances[b].cls && traces[a]->length > 0 &&
-          traces[b]->length > 0 && quantify::tracesJoin(*traces[a], *traces[b]) && root(a) != root(b)) {
-        parent[root(b)] = root(a);
+          traces[b]->length > 0 && quantify::tracesJoin(*traces[a], *traces[b]) && uf.find(a) != uf.find(b)) {
+        uf.unite(a, b);
         any = true;
       }
   Joined j;
   if (!any) return j;
   std::map<int, int> groupOf;
   for (int a = 0; a < n; ++a) {
-    const auto [it, fresh] = groupOf.try_emplace(root(a), static_cast<int>(j.groups.size()));
+    const auto [it, fresh] = groupOf.try_emplace(uf.find(a), static_cast<int>(j.groups.size()));
     if (fresh) j.groups.emplace_back();
     j.groups[it->second].push_back(a);
   }

@@ -203,7 +203,7 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   CHECK(joined.ends.size() == 2);
   CHECK(joined.endToEnd > 0.95 * (crack.back() - crack.front()).norm());
   // A branch leaves the crack at x = 0, 35 degrees off its direction there; the clustering cut the crack 10 mm
-  // before the junction, so the right instance holds the right half, the branch and a stub: the two meet end to
+  // before the junction, so the right instance holds the right half, the branch and those 10 mm: the two meet end to
   // end, and the branch leaving where they meet tells them apart from a crack cut in two.
   Polyline branch;
   const Vector3d at = crack[350];
