@@ -43,6 +43,7 @@ add_library(defectmap_host STATIC
   quantify/crack.cpp
   quantify/crack_width.cpp
   quantify/crack_points.cpp
+  quantify/crack_strokes.cpp
   quantify/crack_trace.cpp
   quantify/area.cpp
   quantify/mask_components.cpp

@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <numeric>
 #include <set>
 #include <opencv2/imgproc.hpp>
 
 #include "cluster/union_find.h"
+#include "crack_strokes.h"
 #include "skeleton.h"
 
 namespace dm::quantify {
@@ -179,106 +180,50 @@ bool CrackTrace::hasFrame(int frame) const {
 
 namespace {
 
-// A chain's direction at one end, pointing into the chain, over about `span` cells.
-cv::Point2d directionInto(const std::vector<cv::Point>& px, bool atStart, int span) {
-  const int n = static_cast<int>(px.size());
-  if (n < 2) return {0, 0};
-  const int m = std::min(n - 1, span);
-  const cv::Point2d d = atStart ? cv::Point2d(px[m] - px[0]) : cv::Point2d(px[n - 1 - m] - px[n - 1]);
-  const double l = cv::norm(d);
-  return l > 0 ? d / l : cv::Point2d(0, 0);
-}
-
-// The chains the crack's own points (`own`: raster cells) lie along, on at least 30 % of each in 10 mm stretches
-// (`binCells`), within `widthCells` of it: a junction's points reach a few mm into every chain that leaves it.
-std::vector<char> chainsAlong(const Skeleton& sk, cv::Size size, const std::vector<cv::Point>& own, double widthCells,
-                              double binCells) {
-  const std::size_t nc = sk.chains.size();
-  std::vector<char> keep(nc, 0);
-  if (own.empty()) return keep;
-  cv::Mat seeds(size, CV_8U, cv::Scalar(255));
-  cv::Mat chainOf(size, CV_32S, cv::Scalar(-1)), indexOf(size, CV_32S, cv::Scalar(-1));
-  for (std::size_t k = 0; k < nc; ++k)
-    for (std::size_t i = 0; i < sk.chains[k].pixels.size(); ++i) {
-      const cv::Point p = sk.chains[k].pixels[i];
-      seeds.at<uchar>(p) = 0, chainOf.at<int>(p) = static_cast<int>(k), indexOf.at<int>(p) = static_cast<int>(i);
-    }
-  cv::Mat d, lab;
-  cv::distanceTransform(seeds, d, lab, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
-  std::vector<cv::Point> pixelOfLabel;
-  for (int y = 0; y < seeds.rows; ++y)
-    for (int x = 0; x < seeds.cols; ++x)
-      if (!seeds.at<uchar>(y, x)) {
-        const int l = lab.at<int>(y, x);
-        if (l >= static_cast<int>(pixelOfLabel.size())) pixelOfLabel.resize(l + 1, cv::Point(-1, -1));
-        pixelOfLabel[l] = cv::Point(x, y);
+// The chains' bins (`binCells` long) that points lie beside: each point's nearest skeleton pixel, found once for the
+// raster by the distance transform, within `widthCells` (a junction's points reach a few mm into every chain that
+// leaves it).
+class ChainBins {
+ public:
+  ChainBins(const Skeleton& sk, cv::Size size, double binCells) : sk_(sk), bin_(binCells) {
+    cv::Mat seeds(size, CV_8U, cv::Scalar(255));
+    chainOf_ = cv::Mat(size, CV_32S, cv::Scalar(-1)), indexOf_ = cv::Mat(size, CV_32S, cv::Scalar(-1));
+    for (std::size_t k = 0; k < sk.chains.size(); ++k)
+      for (std::size_t i = 0; i < sk.chains[k].pixels.size(); ++i) {
+        const cv::Point p = sk.chains[k].pixels[i];
+        seeds.at<uchar>(p) = 0, chainOf_.at<int>(p) = static_cast<int>(k), indexOf_.at<int>(p) = static_cast<int>(i);
       }
-  std::vector<std::set<int>> covered(nc);
-  for (const auto& q : own) {
-    if (q.x < 0 || q.y < 0 || q.x >= size.width || q.y >= size.height || d.at<float>(q) > widthCells) continue;
-    const int l = lab.at<int>(q);
-    if (l < 0 || l >= static_cast<int>(pixelOfLabel.size()) || pixelOfLabel[l].x < 0) continue;
-    const cv::Point p = pixelOfLabel[l];
-    covered[chainOf.at<int>(p)].insert(static_cast<int>(indexOf.at<int>(p) / binCells));
-  }
-  for (std::size_t k = 0; k < nc; ++k) {
-    const int bins = static_cast<int>(std::ceil(sk.chains[k].pixels.size() / binCells));
-    keep[k] = !covered[k].empty() && covered[k].size() >= 0.3 * bins;
-  }
-  return keep;
-}
-
-// From the chains `keep` on through each junction along the chain that continues one within 30 degrees (directions
-// over `span` cells); a branch that leaves at a junction (a T's bar, another crack of the network that no instance
-// of its own claims) is not taken. A junction thins into a few nodes joined by chains shorter than `span`: those
-// nodes are one junction, its short chains inside it, counted where two taken chains pass through it. With no
-// chain to start from, every chain but those inside junctions.
-void continueThroughJunctions(const Skeleton& sk, int span, std::vector<char>& keep) {
-  const std::size_t nc = sk.chains.size();
-  cluster::UnionFind hub(sk.nodes.size());
-  std::vector<char> inner(nc, 0);
-  for (std::size_t k = 0; k < nc; ++k) {
-    const auto& c = sk.chains[k];
-    if (c.nodeA < 0 || c.nodeB < 0 || static_cast<int>(c.pixels.size()) >= span) continue;
-    if (sk.nodeDegree[c.nodeA] < 3 && sk.nodeDegree[c.nodeB] < 3) continue;
-    inner[k] = 1;
-    hub.unite(c.nodeA, c.nodeB);
-  }
-  for (std::size_t k = 0; k < nc; ++k)
-    if (inner[k]) keep[k] = 0;
-  if (std::none_of(keep.begin(), keep.end(), [](char c) { return c; }))
-    for (std::size_t k = 0; k < nc; ++k) keep[k] = !inner[k];
-  for (bool grew = true; grew;) {
-    grew = false;
-    for (std::size_t k = 0; k < nc; ++k) {
-      if (!keep[k] || inner[k]) continue;
-      for (int end = 0; end < 2; ++end) {
-        const int node = end == 0 ? sk.chains[k].nodeA : sk.chains[k].nodeB;
-        if (node < 0) continue;
-        const cv::Point2d leaving = -directionInto(sk.chains[k].pixels, end == 0, span);
-        int best = -1;
-        double bestCos = std::cos(30 * M_PI / 180);
-        for (std::size_t m = 0; m < nc; ++m) {
-          if (keep[m] || inner[m] || m == k) continue;
-          for (int e2 = 0; e2 < 2; ++e2) {
-            const int n2 = e2 == 0 ? sk.chains[m].nodeA : sk.chains[m].nodeB;
-            if (n2 < 0 || hub.find(n2) != hub.find(node)) continue;
-            const double c = leaving.dot(directionInto(sk.chains[m].pixels, e2 == 0, span));
-            if (c > bestCos) bestCos = c, best = static_cast<int>(m);
-          }
+    cv::distanceTransform(seeds, dist_, label_, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+    for (int y = 0; y < seeds.rows; ++y)
+      for (int x = 0; x < seeds.cols; ++x)
+        if (!seeds.at<uchar>(y, x)) {
+          const int l = label_.at<int>(y, x);
+          if (l >= static_cast<int>(pixelOfLabel_.size())) pixelOfLabel_.resize(l + 1, cv::Point(-1, -1));
+          pixelOfLabel_[l] = cv::Point(x, y);
         }
-        if (best >= 0) keep[best] = 1, grew = true;
-      }
-    }
   }
-  std::map<int, int> through;
-  for (std::size_t k = 0; k < nc; ++k)
-    if (keep[k])
-      for (int node : {sk.chains[k].nodeA, sk.chains[k].nodeB})
-        if (node >= 0) ++through[hub.find(node)];
-  for (std::size_t k = 0; k < nc; ++k)
-    if (inner[k] && through[hub.find(sk.chains[k].nodeA)] >= 2) keep[k] = 1;
-}
+  int bins(std::size_t chain) const { return static_cast<int>(std::ceil(sk_.chains[chain].pixels.size() / bin_)); }
+  // Per chain, how many of its bins `pts` (raster cells) lie beside.
+  std::vector<int> covered(const std::vector<cv::Point>& pts, double widthCells) const {
+    std::vector<std::set<int>> hit(sk_.chains.size());
+    for (const auto& q : pts) {
+      if (q.x < 0 || q.y < 0 || q.x >= dist_.cols || q.y >= dist_.rows || dist_.at<float>(q) > widthCells) continue;
+      const int l = label_.at<int>(q);
+      if (l < 0 || l >= static_cast<int>(pixelOfLabel_.size()) || pixelOfLabel_[l].x < 0) continue;
+      const cv::Point p = pixelOfLabel_[l];
+      hit[chainOf_.at<int>(p)].insert(static_cast<int>(indexOf_.at<int>(p) / bin_));
+    }
+    std::vector<int> out(hit.size());
+    for (std::size_t k = 0; k < hit.size(); ++k) out[k] = static_cast<int>(hit[k].size());
+    return out;
+  }
+
+ private:
+  const Skeleton& sk_;
+  double bin_;
+  cv::Mat chainOf_, indexOf_, dist_, label_;
+  std::vector<cv::Point> pixelOfLabel_;
+};
 
 // The largest distance between two of the ends (mm).
 double farthestApart(const std::vector<TraceEnd>& ends) {
@@ -288,68 +233,153 @@ double farthestApart(const std::vector<TraceEnd>& ends) {
   return d;
 }
 
+// The members' kept cells on one raster of `cell` (the finest member's) on `plane` (the first member's): each cell a
+// square of its own size, the whole closed by a few cells (the vote leaves ragged edges and pinholes). `origin`: the
+// raster's cell (0, 0) in cells on the plane. Empty when nothing is kept or the extent is not a crack's.
+cv::Mat networkBand(const std::vector<NetworkMember>& members, const TracePlane& plane, double cell, double tau,
+                    cv::Point& origin, std::vector<int>& cellsOf) {
+  std::vector<std::vector<cv::Point2d>> at(members.size());
+  cellsOf.assign(members.size(), 0);
+  cv::Point2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (std::size_t m = 0; m < members.size(); ++m)
+    for (const auto& c : members[m].trace->keptCells(tau)) {
+      const Vector3d d = c.world - plane.origin;
+      const cv::Point2d p(d.dot(plane.u) / cell, d.dot(plane.v) / cell);
+      at[m].push_back(p);
+      lo.x = std::min(lo.x, p.x), lo.y = std::min(lo.y, p.y), hi.x = std::max(hi.x, p.x), hi.y = std::max(hi.y, p.y);
+      ++cellsOf[m];
+    }
+  if (!(hi.x >= lo.x)) return {};
+  const int pad = 6;
+  origin = cv::Point(static_cast<int>(std::floor(lo.x)) - pad, static_cast<int>(std::floor(lo.y)) - pad);
+  const double w = std::ceil(hi.x) - origin.x + pad + 1, h = std::ceil(hi.y) - origin.y + pad + 1;
+  if (w * h > 64e6) return {};
+  cv::Mat band = cv::Mat::zeros(static_cast<int>(h), static_cast<int>(w), CV_8U);
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const int k = std::max(1, static_cast<int>(std::lround(members[m].trace->cellMm() / cell)));
+    for (const auto& p : at[m]) {
+      const cv::Rect r(static_cast<int>(std::floor(p.x)) - origin.x - k / 2, static_cast<int>(std::floor(p.y)) - origin.y - k / 2, k, k);
+      band(r & cv::Rect(0, 0, band.cols, band.rows)).setTo(255);
+    }
+  }
+  cv::morphologyEx(band, band, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  return band;
+}
+
 }  // namespace
 
-TraceLength CrackTrace::measure(double tau, const std::vector<Eigen::Vector3f>& own) const {
-  TraceLength out;
-  out.cellMm = cell_;
-  out.views = views();
-  double u0 = 0, v0 = 0;
-  cv::Mat band = kept(tau, u0, v0);
+NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau) {
+  NetworkLengths out;
+  const std::size_t nm = members.size();
+  out.lengths.resize(nm);
+  out.partOf.assign(nm, -1);
+  if (nm == 0) return out;
+  const TracePlane& plane = members.front().trace->plane();
+  double cell = members.front().trace->cellMm();
+  for (const auto& m : members) cell = std::min(cell, m.trace->cellMm());
+  for (std::size_t m = 0; m < nm; ++m) out.lengths[m].cellMm = cell, out.lengths[m].views = members[m].trace->views();
+  cv::Point origin;
+  std::vector<int> cellsOf;
+  const cv::Mat band = networkBand(members, plane, cell, tau, origin, cellsOf);
+  for (std::size_t m = 0; m < nm; ++m) out.lengths[m].cells = cellsOf[m];
   if (band.empty()) return out;
-  // Closed by a few cells (the vote leaves ragged edges and pinholes), then skeletonized as an image region is.
-  cv::morphologyEx(band, band, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
-  cv::Mat labels;
-  out.pieces = cv::connectedComponents(band, labels, 8, CV_32S) - 1;
+  cv::Mat pieceOf;
+  cv::connectedComponents(band, pieceOf, 8, CV_32S);
   const Skeleton sk = skeletonize(band, 1.5);
   if (sk.chains.empty()) return out;
   cv::Mat dist;
   cv::distanceTransform(band, dist, cv::DIST_L2, 3);
-  std::vector<float> widths;
-  for (const auto& c : sk.chains)
-    for (const auto& p : c.pixels) widths.push_back(2 * dist.at<float>(p));
-  std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
-  const double widthCells = widths[widths.size() / 2];
-  out.widthMm = widthCells * cell_;
-
-  // Which chains are the crack's: those its own points lie along, and their straight continuations.
-  std::vector<cv::Point> ownCells;
-  for (const auto& q : own) {
-    const Vector3d w = q.cast<double>() - plane_.origin;
-    ownCells.emplace_back(static_cast<int>(std::floor((w.dot(plane_.u) - u0) / cell_)),
-                          static_cast<int>(std::floor((w.dot(plane_.v) - v0) / cell_)));
-  }
-  std::vector<char> keep = chainsAlong(sk, band.size(), ownCells, widthCells, 10 / cell_);
+  auto medianWidth = [&](const std::vector<std::size_t>& chains) {
+    std::vector<float> w;
+    for (std::size_t k : chains)
+      for (const auto& p : sk.chains[k].pixels) w.push_back(2 * dist.at<float>(p));
+    if (w.empty()) return 0.0;
+    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+    return static_cast<double>(w[w.size() / 2]);
+  };
+  std::vector<std::size_t> every(sk.chains.size());
+  std::iota(every.begin(), every.end(), 0);
+  const double widthCells = medianWidth(every);
   const int span = std::max(6, static_cast<int>(std::lround(1.5 * widthCells)));
-  continueThroughJunctions(sk, span, keep);
+  const Strokes st = strokesOf(sk, span);
 
+  // How much of each stroke each member's own points lie along, in 10 mm bins.
+  const ChainBins chainBins(sk, band.size(), 10 / cell);
+  std::vector<int> bins(st.count, 0);
+  for (std::size_t k = 0; k < sk.chains.size(); ++k)
+    if (st.strokeOf[k] >= 0) bins[st.strokeOf[k]] += chainBins.bins(k);
+  std::vector<std::vector<int>> covered(nm, std::vector<int>(st.count, 0));
+  for (std::size_t m = 0; m < nm; ++m) {
+    if (!members[m].own) continue;
+    std::vector<cv::Point> cells;
+    for (const auto& q : *members[m].own) {
+      const Vector3d d = q.cast<double>() - plane.origin;
+      cells.emplace_back(static_cast<int>(std::floor(d.dot(plane.u) / cell)) - origin.x,
+                         static_cast<int>(std::floor(d.dot(plane.v) / cell)) - origin.y);
+    }
+    const auto perChain = chainBins.covered(cells, widthCells);
+    for (std::size_t k = 0; k < sk.chains.size(); ++k)
+      if (st.strokeOf[k] >= 0) covered[m][st.strokeOf[k]] += perChain[k];
+  }
+  std::vector<int> owner = assignStrokes(st, covered, bins);
+  // A lone trace whose points lie along none (or that has none) is measured whole.
+  if (nm == 1 && std::none_of(owner.begin(), owner.end(), [](int o) { return o >= 0; })) owner.assign(st.count, 0);
+  // A member given no stroke is a piece of the member whose strokes its points lie along most.
+  for (std::size_t m = 0; m < nm; ++m) {
+    if (std::find(owner.begin(), owner.end(), static_cast<int>(m)) != owner.end()) continue;
+    std::vector<int> along(nm, 0);
+    for (int s = 0; s < st.count; ++s)
+      if (owner[s] >= 0) along[owner[s]] += covered[m][s];
+    const auto best = std::max_element(along.begin(), along.end());
+    if (*best > 0) out.partOf[m] = static_cast<int>(best - along.begin());
+  }
+
+  // Each member's strokes measured: their chains smoothed as an image skeleton's, the steps across the junctions
+  // they pass, and at each free end the band's radius there (a skeleton stops at the centre of the last disc the
+  // band holds, that far short of its tip).
   std::vector<std::vector<cv::Point2d>> sm;
-  const auto lengths = chainLengths(sk, cell_, &sm);
+  const auto lengths = chainLengths(sk, cell, &sm);
   std::vector<int> deg(sk.nodes.size(), 0);
   for (const auto& c : sk.chains)
     if (c.nodeA >= 0 && c.nodeB >= 0) ++deg[c.nodeA], ++deg[c.nodeB];
-  const int every = std::max(1, static_cast<int>(std::lround(1 / cell_)));
-  auto world = [&](const cv::Point2d& cellAt) { return onPlane(u0 + (cellAt.x + 0.5) * cell_, v0 + (cellAt.y + 0.5) * cell_); };
-  for (std::size_t k = 0; k < sk.chains.size(); ++k) {
-    if (!keep[k]) continue;
-    out.length += lengths[k];
-    for (std::size_t i = 0; i < sm[k].size(); i += every) out.line.push_back(world(sm[k][i]));
-    // A skeleton stops at the centre of the last disc the band holds, its radius short of the band's tip.
-    for (int end = 0; end < 2; ++end) {
-      const int node = end == 0 ? sk.chains[k].nodeA : sk.chains[k].nodeB;
-      if (node < 0 || deg[node] != 1 || sm[k].empty()) continue;
-      TraceEnd e;
-      e.radiusMm = dist.at<float>(sk.nodes[node]) * cell_;
-      e.at = world(end == 0 ? sm[k].front() : sm[k].back());
-      const cv::Point2d away = -directionInto(sk.chains[k].pixels, end == 0, span);
-      e.outward = (away.x * plane_.u + away.y * plane_.v).normalized();
-      out.length += e.radiusMm;
-      out.ends.push_back(e);
+  const int every1mm = std::max(1, static_cast<int>(std::lround(1 / cell)));
+  auto world = [&](const cv::Point2d& p) {
+    return Vector3d(plane.origin + ((origin.x + p.x + 0.5) * cell) * plane.u + ((origin.y + p.y + 0.5) * cell) * plane.v);
+  };
+  for (std::size_t m = 0; m < nm; ++m) {
+    TraceLength& t = out.lengths[m];
+    std::vector<std::size_t> mine;
+    std::set<int> pieces;
+    for (std::size_t k = 0; k < sk.chains.size(); ++k)
+      if (st.strokeOf[k] >= 0 && owner[st.strokeOf[k]] == static_cast<int>(m)) mine.push_back(k);
+    for (int s = 0; s < st.count; ++s)
+      if (owner[s] == static_cast<int>(m)) t.length += st.throughCells[s] * cell;
+    for (std::size_t k : mine) {
+      const auto& c = sk.chains[k];
+      t.length += lengths[k];
+      pieces.insert(pieceOf.at<int>(c.pixels.front()));
+      for (std::size_t i = 0; i < sm[k].size(); i += every1mm) t.line.push_back(world(sm[k][i]));
+      for (int end = 0; end < 2; ++end) {
+        const int node = end == 0 ? c.nodeA : c.nodeB;
+        if (node < 0 || deg[node] != 1 || sm[k].empty()) continue;
+        TraceEnd e;
+        e.radiusMm = dist.at<float>(sk.nodes[node]) * cell;
+        e.at = world(end == 0 ? sm[k].front() : sm[k].back());
+        const cv::Point2d away = -directionInto(c.pixels, end == 0, span);
+        e.outward = (away.x * plane.u + away.y * plane.v).normalized();
+        t.length += e.radiusMm;
+        t.ends.push_back(e);
+      }
     }
+    t.widthMm = medianWidth(mine) * cell;
+    t.pieces = static_cast<int>(pieces.size());
+    t.endToEnd = farthestApart(t.ends);
   }
-  out.endToEnd = farthestApart(out.ends);
-  out.cells = cv::countNonZero(band);
   return out;
+}
+
+TraceLength CrackTrace::measure(double tau, const std::vector<Eigen::Vector3f>& own) const {
+  return measureNetwork({{this, own.empty() ? nullptr : &own}}, tau).lengths.front();
 }
 
 namespace {

@@ -76,9 +76,9 @@ class CrackTrace {
   void addView(int frame, const cv::Mat& region, std::span<const float> depth, std::span<const iface::vec2> rays,
                const geom::Camera& camera, const geom::Pose& pose);
 
-  // The cells at least `tau` of the views that see them hold, skeletonized and measured: the chains `own` (the
-  // crack's points, world mm) lie on and those that continue them through a node within 30 degrees (all chains
-  // when `own` is empty or on none).
+  // The trace measured alone, as a network of one (measureNetwork): the strokes `own` (the crack's points, world mm)
+  // lie along, and those that continue them where they end at a junction (every stroke when `own` is empty or on
+  // none).
   TraceLength measure(double tau = 0.5, const std::vector<Eigen::Vector3f>& own = {}) const;
   // The cells kept, with their votes.
   std::vector<TraceCell> keptCells(double tau) const;
@@ -93,6 +93,7 @@ class CrackTrace {
   bool hasFrame(int frame) const;
   int views() const { return static_cast<int>(views_.size()); }
   const TracePlane& plane() const { return plane_; }
+  double cellMm() const { return cell_; }
 
  private:
   struct View {
@@ -113,5 +114,22 @@ class CrackTrace {
   std::vector<View> views_;
   std::vector<std::int64_t> excluded_;  // sorted
 };
+
+// One crack of a network of touching traces (a crack and its branch, a crossing, a T: after their shared cells are
+// settled each trace holds its part of the network).
+struct NetworkMember {
+  const CrackTrace* trace = nullptr;
+  const std::vector<Eigen::Vector3f>* own = nullptr;  // the crack's points (world mm); none: a lone trace is measured whole
+};
+struct NetworkLengths {
+  std::vector<TraceLength> lengths;  // per member; length 0 for a member given no stroke
+  std::vector<int> partOf;           // per member given no stroke: the member whose strokes its points lie along most, else -1
+};
+// The members' cells kept by the vote (at least `tau` of the views that see them), laid on one raster (the first
+// member's plane, the finest member's cell), skeletonized, split into strokes through the junctions by straightest
+// continuation (crack_strokes.h), and each stroke measured for the member whose points explain it (assignStrokes):
+// however the clustering split a crack and its branch at their junction, the crack is measured through it and the
+// branch from it.
+NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau = 0.5);
 
 }  // namespace dm::quantify

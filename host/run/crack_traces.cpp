@@ -154,14 +154,64 @@ void growTraces(const FrameSet& frames, const Reconstruction& recon, const std::
   }
 }
 
+// The traces that touch (kept cells in neighbouring 3 mm voxels) on one surface (planes within 30 degrees): the
+// networks a crack and its branches, a crossing or a T make, to be measured together; each network's members by
+// their kept cells, most first.
+std::vector<std::vector<int>> networks(const Traces& t) {
+  constexpr double kVoxelMm = 3;
+  const int n = static_cast<int>(t.byInstance.size());
+  struct Voxel {
+    Eigen::Vector3i at;
+    std::vector<int> traces;
+  };
+  auto pack = [](const Eigen::Vector3i& q) {
+    return (static_cast<std::int64_t>(q.x() & 0x1FFFFF) << 42) | (static_cast<std::int64_t>(q.y() & 0x1FFFFF) << 21) |
+           static_cast<std::int64_t>(q.z() & 0x1FFFFF);
+  };
+  std::unordered_map<std::int64_t, Voxel> voxels;
+  std::vector<int> cells(n, 0);
+  for (int i = 0; i < n; ++i) {
+    if (!t.byInstance[i]) continue;
+    for (const auto& c : t.byInstance[i]->keptCells(0.5)) {
+      const Eigen::Vector3i q = (c.world / kVoxelMm).array().floor().cast<int>();
+      auto& v = voxels[pack(q)];
+      v.at = q;
+      if (v.traces.empty() || v.traces.back() != i) v.traces.push_back(i);
+      ++cells[i];
+    }
+  }
+  cluster::UnionFind uf(n);
+  auto onePlane = [&](int a, int b) {
+    return std::abs(t.byInstance[a]->plane().normal.dot(t.byInstance[b]->plane().normal)) >= std::cos(30 * M_PI / 180);
+  };
+  for (const auto& [key, v] : voxels)
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = voxels.find(pack(v.at + Eigen::Vector3i(dx, dy, dz)));
+          if (it == voxels.end()) continue;
+          for (int a : v.traces)
+            for (int b : it->second.traces)
+              if (a != b && uf.find(a) != uf.find(b) && onePlane(a, b)) uf.unite(a, b);
+        }
+  std::map<int, std::vector<int>> byRoot;
+  for (int i = 0; i < n; ++i)
+    if (t.byInstance[i]) byRoot[uf.find(i)].push_back(i);
+  std::vector<std::vector<int>> out;
+  for (auto& [root, members] : byRoot) {
+    std::stable_sort(members.begin(), members.end(), [&](int a, int b) { return cells[a] > cells[b]; });
+    out.push_back(std::move(members));
+  }
+  return out;
+}
+
 }  // namespace
 
 // Every crack's trace (crack_trace.h): laid from the views that detected its points, the cells two claim
-// settled, grown into the views that detected it beyond its points, settled again, measured.
-std::vector<std::optional<quantify::TraceLength>> crackTraces(const FrameSet& frames, const Reconstruction& recon,
-                                                              const cluster::ClusterResult& clusters,
-                                                              const std::vector<InstancePoints>& inst,
-                                                              const std::vector<std::vector<ViewHits>>& hits) {
+// settled, grown into the views that detected it beyond its points, settled again; the touching traces measured
+// together as one network's strokes.
+CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, const cluster::ClusterResult& clusters,
+                        const std::vector<InstancePoints>& inst, const std::vector<std::vector<ViewHits>>& hits) {
   Traces traces = startTraces(frames, recon, clusters, hits);
   {
     Progress bar("trace", traces.byFrame.size());
@@ -174,19 +224,34 @@ std::vector<std::optional<quantify::TraceLength>> crackTraces(const FrameSet& fr
   settleSharedCells(traces);
   growTraces(frames, recon, inst, traces);
   settleSharedCells(traces);
-  std::vector<std::optional<quantify::TraceLength>> out(inst.size());
-  for (std::size_t i = 0; i < inst.size(); ++i)
-    if (traces.byInstance[i]) out[i] = traces.byInstance[i]->measure(0.5, inst[i].points);
+  CrackTraces out;
+  out.lengths.resize(inst.size());
+  out.partOf.assign(inst.size(), -1);
+  for (const auto& net : networks(traces)) {
+    std::vector<quantify::NetworkMember> members;
+    for (int i : net) members.push_back({&*traces.byInstance[i], &inst[i].points});
+    const auto measured = quantify::measureNetwork(members);
+    for (std::size_t k = 0; k < net.size(); ++k) {
+      out.lengths[net[k]] = measured.lengths[k];
+      if (measured.partOf[k] >= 0) out.partOf[net[k]] = net[measured.partOf[k]];
+    }
+  }
   return out;
 }
 
 // Cracks measured in pieces joined (issue 16: the vote leaves gaps where fewer than half the views detected a
 // crack, and its pieces' traces meet there): instances of one class whose traces join, grouped transitively; each
 // group one instance with the joined trace. `groups` stays empty when nothing joins.
-Joined joinPieces(const cluster::ClusterResult& clusters, const std::vector<std::optional<quantify::TraceLength>>& traces) {
+Joined joinPieces(const cluster::ClusterResult& clusters, const CrackTraces& traced) {
+  const auto& traces = traced.lengths;
   const int n = static_cast<int>(traces.size());
   cluster::UnionFind uf(n);
   bool any = false;
+  for (int a = 0; a < n; ++a)
+    if (const int b = traced.partOf[a]; b >= 0 && uf.find(a) != uf.find(b)) {
+      uf.unite(a, b);
+      any = true;
+    }
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
       if (traces[a] && traces[b] && clusters.instances[a].cls == clusters.instances[b].cls && traces[a]->length > 0 &&
@@ -203,16 +268,20 @@ Joined joinPieces(const cluster::ClusterResult& clusters, const std::vector<std:
     j.groups[it->second].push_back(a);
   }
   for (const auto& g : j.groups) {
-    if (g.size() == 1) {
-      j.traces.push_back(traces[g.front()]);
-      continue;
-    }
+    // Pieces given no stroke of their own (their points lie along another's) add nothing to the length.
     std::vector<const quantify::TraceLength*> pieces;
-    for (int k : g) pieces.push_back(&*traces[k]);
-    j.traces.push_back(quantify::joinTraces(pieces));
+    for (int k : g)
+      if (traces[k] && traces[k]->length > 0) pieces.push_back(&*traces[k]);
+    if (g.size() == 1 || pieces.size() < 2) {
+      j.traces.push_back(pieces.empty() ? std::optional<quantify::TraceLength>{} : *pieces.front());
+    } else {
+      j.traces.push_back(quantify::joinTraces(pieces));
+    }
+    if (g.size() == 1) continue;
     std::string ids;
     for (int k : g) ids += (ids.empty() ? "" : ", ") + std::to_string(clusters.instances[k].id);
-    spdlog::info("quantify: crack pieces {} joined (their traces meet): {:.0f} mm", ids, j.traces.back()->length);
+    spdlog::info("quantify: crack pieces {} joined (their traces meet, or their points lie along one stroke): {:.0f} mm", ids,
+                 j.traces.back() ? j.traces.back()->length : 0.0);
   }
   return j;
 }

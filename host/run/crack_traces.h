@@ -14,18 +14,22 @@
 namespace dm::run {
 
 // Per instance (cluster order): its trace's length, for cracks detected in some view (`hits`: per instance, the
-// views its points land on a mask of its class in).
-std::vector<std::optional<quantify::TraceLength>> crackTraces(const FrameSet& frames, const Reconstruction& recon,
-                                                              const cluster::ClusterResult& clusters,
-                                                              const std::vector<quantify::InstancePoints>& inst,
-                                                              const std::vector<std::vector<quantify::ViewHits>>& hits);
+// views its points land on a mask of its class in); and for an instance given no stroke of the network it is part
+// of (quantify::measureNetwork), the instance whose stroke its points lie along, else -1.
+struct CrackTraces {
+  std::vector<std::optional<quantify::TraceLength>> lengths;
+  std::vector<int> partOf;
+};
+CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, const cluster::ClusterResult& clusters,
+                        const std::vector<quantify::InstancePoints>& inst,
+                        const std::vector<std::vector<quantify::ViewHits>>& hits);
 
-// The instances regrouped where cracks' traces join (quantify::tracesJoin, transitively), each group with its
-// joined trace; `groups` empty when nothing joins.
+// The instances regrouped where cracks' traces join (quantify::tracesJoin) or one is part of another's stroke,
+// transitively, each group with its joined trace; `groups` empty when nothing joins.
 struct Joined {
   std::vector<std::vector<int>> groups;
   std::vector<std::optional<quantify::TraceLength>> traces;
 };
-Joined joinPieces(const cluster::ClusterResult& clusters, const std::vector<std::optional<quantify::TraceLength>>& traces);
+Joined joinPieces(const cluster::ClusterResult& clusters, const CrackTraces& traced);
 
 }  // namespace dm::run

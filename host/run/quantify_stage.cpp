@@ -132,8 +132,9 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   q.clusters = clustered;
   auto inst = instancePoints(q.clusters, cloud);
   auto hits = viewHits(frames, recon, inst);
-  auto traces = crackTraces(frames, recon, q.clusters, inst, hits);
-  if (Joined j = joinPieces(q.clusters, traces); !j.groups.empty()) {
+  const CrackTraces traced = crackTraces(frames, recon, q.clusters, inst, hits);
+  auto traces = traced.lengths;
+  if (Joined j = joinPieces(q.clusters, traced); !j.groups.empty()) {
     q.clusters = cluster::joinInstances(clustered, cloud.cloud.points, j.groups);
     std::vector<std::vector<ViewHits>> joinedHits;
     for (const auto& g : j.groups) {

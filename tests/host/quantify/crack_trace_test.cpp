@@ -5,6 +5,7 @@
 // instance claims out of the length, and tell a crack cut in two from a crack and its branch.
 #include <catch2/catch_test_macros.hpp>
 #include <cmath>
+#include <algorithm>
 #include <functional>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -186,13 +187,15 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   const Polyline crack = crackLine();
   const double truth = lengthOf(crack);
   const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
-  auto traceOf = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
-                     const std::vector<Eigen::Vector3f>& own) {
+  auto layOut = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
+                    const std::vector<Eigen::Vector3f>& own) {
     quantify::CrackTrace t(planeOf(own, r), 0.5);
     for (std::size_t k = 0; k < r.views.size(); ++k)
       t.addView(static_cast<int>(k), region(r, r.views[k], lines, 9, keep), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
-    return t.measure(0.5, own);
+    return t;
   };
+  auto traceOf = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
+                     const std::vector<Eigen::Vector3f>& own) { return layOut(lines, keep, own).measure(0.5, own); };
   // Two instances, their points 100 mm apart, their masks split where ownership splits them (x = 0).
   const auto left = traceOf({crack}, [](const Vector3d& p) { return p.x() < 0; }, pointsOn(crack, -330, -50));
   const auto right = traceOf({crack}, [](const Vector3d& p) { return p.x() >= 0; }, pointsOn(crack, 50, 330));
@@ -203,20 +206,35 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   CHECK(joined.ends.size() == 2);
   CHECK(joined.endToEnd > 0.95 * (crack.back() - crack.front()).norm());
   // A branch leaves the crack at x = 0, 35 degrees off its direction there; the clustering cut the crack 10 mm
-  // before the junction, so the right instance holds the right half, the branch and those 10 mm: the two meet end to
-  // end, and the branch leaving where they meet tells them apart from a crack cut in two.
+  // before the junction, so the right instance holds the right half, the branch and those 10 mm. Measured as one
+  // network, the crack runs straight through the junction and the branch ends there: the left instance is measured
+  // for the whole crack, the right for the branch, and the two do not join.
   Polyline branch;
   const Vector3d at = crack[350];
   const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + 35 * M_PI / 180;
   for (double s = 0; s <= 200; s += 1) branch.push_back(at + s * Vector3d(std::cos(heading), std::sin(heading), 0));
   auto withBranch = pointsOn(crack, -8, 330);
   for (std::size_t i = 20; i < branch.size(); i += 3) withBranch.push_back(branch[i].cast<float>());
-  const auto rightAndBranch = traceOf({crack, branch}, [](const Vector3d& p) { return p.x() >= -10; }, withBranch);
-  const auto leftOfCut = traceOf({crack}, [](const Vector3d& p) { return p.x() < -10; }, pointsOn(crack, -330, -60));
-  CHECK_FALSE(quantify::tracesJoin(leftOfCut, rightAndBranch));
+  const auto leftPoints = pointsOn(crack, -330, -60);
+  const auto rightAndBranch = layOut({crack, branch}, [](const Vector3d& p) { return p.x() >= -10; }, withBranch);
+  const auto leftOfCut = layOut({crack}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
+  const auto net = quantify::measureNetwork({{&leftOfCut, &leftPoints}, {&rightAndBranch, &withBranch}});
+  Polyline branchSeen;  // the views are 270 mm tall: the branch leaves them 150 mm from the crack
+  for (const auto& q : branch)
+    if (std::any_of(r.views.begin(), r.views.end(), [&](const View& v) {
+          const auto px = r.cam.project(v.pose.apply(q));
+          return px && r.cam.inside(*px);
+        }))
+      branchSeen.push_back(q);
+  INFO("crack " << net.lengths[0].length << " (truth " << truth << "), branch " << net.lengths[1].length << " (in view "
+                << lengthOf(branchSeen) << ")");
+  CHECK(std::abs(net.lengths[0].length - truth) < 0.02 * truth);
+  CHECK(std::abs(net.lengths[1].length - lengthOf(branchSeen)) < 0.05 * lengthOf(branchSeen));
+  CHECK(net.partOf == std::vector<int>{-1, -1});
+  CHECK_FALSE(quantify::tracesJoin(net.lengths[0], net.lengths[1]));
   // The same cut with no branch joins.
   const auto rightOfCut = traceOf({crack}, [](const Vector3d& p) { return p.x() >= -10; }, pointsOn(crack, -8, 330));
-  CHECK(quantify::tracesJoin(leftOfCut, rightOfCut));
+  CHECK(quantify::tracesJoin(leftOfCut.measure(0.5, leftPoints), rightOfCut));
   // Two cracks in line 150 mm apart are two cracks.
   const auto farRight = traceOf({crack}, [](const Vector3d& p) { return p.x() >= 150; }, pointsOn(crack, 200, 330));
   const auto farLeft = traceOf({crack}, [](const Vector3d& p) { return p.x() < 0; }, pointsOn(crack, -330, -50));

@@ -1,0 +1,45 @@
+// A crack network's skeleton as strokes, and which crack each stroke is measured for (issue 16). A network is one
+// crack's trace, or the touching traces of a crack and its branch, a crossing, a T: the clustering splits their
+// points at a junction by direction, and a branch 20-40 degrees off its crack often takes half of the crack with it.
+// At each junction the arms are paired by straightest continuation (the pair nearest a straight line first), so the
+// crack runs straight through and its branch ends there, however the points were split; a stroke is a run of chains
+// joined by such pairs. Each stroke then goes to the crack whose points explain it best.
+#pragma once
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "skeleton.h"
+
+namespace dm::quantify {
+
+// A chain's direction at one end, pointing into the chain, over about `span` pixels from `skip` pixels in (unit; zero
+// for one pixel).
+cv::Point2d directionInto(const std::vector<cv::Point>& px, bool atStart, int span, int skip = 0);
+
+struct Strokes {
+  int count = 0;
+  std::vector<int> strokeOf;                   // per chain: its stroke; -1 for a chain inside a junction
+  std::vector<double> throughCells;            // per stroke: the steps across junctions between its paired arms
+  std::vector<std::vector<int>> endJunctions;      // per stroke: the junctions where it ends (an arm left unpaired)
+  std::vector<std::vector<int>> throughJunctions;  // per stroke: the junctions it passes through (two arms paired)
+  std::vector<int> junctionOf;                 // per node: its junction (nodes joined by chains inside one)
+};
+
+// `span`: the longest chain from a junction that can lie inside it, twice that between two junctions (a junction
+// thins into a few nodes joined by such chains, a crossing into two);
+// an arm's direction is taken over the 2 `span` pixels after its first `span`, where the thinning bends the
+// skeleton toward the junction. At a junction of three or more arms, arms are paired
+// while they continue each other within `maxTurnDeg`; a junction of two (a spur pruned away) is a bend, paired
+// whatever its angle.
+Strokes strokesOf(const Skeleton& sk, int span, double maxTurnDeg = 45);
+
+// Which crack (row of `covered`) each stroke is measured for, -1 for none. `covered[i][s]`: how much of stroke s
+// (in bins, of `bins[s]`) crack i's points lie along; a crack may claim a stroke it covers at least `minShare` of.
+// First one stroke per crack, the assignment that explains the most of the cracks' points (so a crack's branch that
+// took half of the crack's points goes to the branch, and the crack to the other instance); then the strokes left to
+// the crack that covers each most (its pieces across a gap, the arms of a fork it ends in), unless the stroke leaves
+// one of that crack's strokes midway (a branch); then a crack given none takes the free stroke it covers most.
+std::vector<int> assignStrokes(const Strokes& s, const std::vector<std::vector<int>>& covered, const std::vector<int>& bins,
+                               double minShare = 0.3);
+
+}  // namespace dm::quantify
