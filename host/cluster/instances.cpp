@@ -337,6 +337,34 @@ void describe(Instance& inst, const std::vector<Eigen::Vector3f>& points) {
   inst.extent = hi - lo;
 }
 
+ClusterResult splitInstances(const ClusterResult& in, const std::vector<Eigen::Vector3f>& points,
+                             const std::vector<std::pair<int, std::vector<std::size_t>>>& parts) {
+  ClusterResult out = in;
+  std::vector<std::vector<char>> taken(in.instances.size());
+  for (const auto& [k, idx] : parts) {
+    const Instance& from = in.instances.at(k);
+    taken[k].resize(from.points.size(), 0);
+    Instance inst;
+    inst.id = static_cast<int>(out.instances.size());
+    inst.cls = from.cls;
+    for (std::size_t i : idx)
+      if (i < from.points.size() && !taken[k][i]) taken[k][i] = 1, inst.points.push_back(from.points[i]);
+    std::sort(inst.points.begin(), inst.points.end());
+    describe(inst, points);
+    for (auto m : inst.points) out.instanceOf[m] = inst.id;
+    out.instances.push_back(std::move(inst));
+  }
+  for (std::size_t k = 0; k < in.instances.size(); ++k) {
+    if (taken[k].empty()) continue;
+    Instance& inst = out.instances[k];
+    inst.points.clear();
+    for (std::size_t i = 0; i < taken[k].size(); ++i)
+      if (!taken[k][i]) inst.points.push_back(in.instances[k].points[i]);
+    describe(inst, points);
+  }
+  return out;
+}
+
 ClusterResult joinInstances(const ClusterResult& in, const std::vector<Eigen::Vector3f>& points,
                             const std::vector<std::vector<int>>& groups) {
   ClusterResult out;

@@ -50,6 +50,11 @@ void principalAxes(const std::vector<Eigen::Vector3f>& points, const std::vector
 // An instance's centroid, axes and extent from its points.
 void describe(Instance& instance, const std::vector<Eigen::Vector3f>& points);
 
+// Points moved out of their instances into new ones, appended in the order given (another crack the clustering gave
+// an instance, split off): `parts[k]` is (instance, indices into its `points`); an instance keeps what no part takes.
+ClusterResult splitInstances(const ClusterResult& clusters, const std::vector<Eigen::Vector3f>& points,
+                             const std::vector<std::pair<int, std::vector<std::size_t>>>& parts);
+
 // The instances regrouped: each group of instance indices (in the order given) becomes one instance, its points
 // the members' (a crack measured in pieces joined); ids are the new order.
 ClusterResult joinInstances(const ClusterResult& clusters, const std::vector<Eigen::Vector3f>& points,

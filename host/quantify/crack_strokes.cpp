@@ -58,7 +58,7 @@ Strokes strokesOf(const Skeleton& sk, int span, double maxTurnDeg) {
   for (std::size_t n = 0; n < nn; ++n) out.junctionOf[n] = junction.find(static_cast<int>(n));
 
   struct Arm {
-    int chain = -1;
+    int chain = -1, end = 0;
     cv::Point at;
     cv::Point2d into;
   };
@@ -68,15 +68,18 @@ Strokes strokesOf(const Skeleton& sk, int span, double maxTurnDeg) {
     for (int end = 0; end < 2; ++end)
       if (const int node = endNode(k, end); node >= 0) {
         const auto& px = sk.chains[k].pixels;
-        arms[out.junctionOf[node]].push_back({static_cast<int>(k), end == 0 ? px.front() : px.back(), directionInto(px, end == 0, 2 * span, span)});
+        arms[out.junctionOf[node]].push_back({static_cast<int>(k), end, end == 0 ? px.front() : px.back(), directionInto(px, end == 0, 2 * span, span)});
       }
   }
   cluster::UnionFind stroke(nc);
   std::vector<std::tuple<int, double, int>> steps;          // (chain, cells crossed to its paired arm, junction)
   std::vector<std::pair<int, int>> unpaired;               // (chain, junction)
   const double straight = -std::cos(maxTurnDeg * M_PI / 180);
+  out.endAtJunction.assign(nc, {false, false});
   for (const auto& [j, a] : arms) {
     if (a.size() < 2) continue;  // a free end
+    if (a.size() >= 3)
+      for (const auto& arm : a) out.endAtJunction[arm.chain][arm.end] = true;
     std::vector<char> used(a.size(), 0);
     auto pair = [&](std::size_t x, std::size_t y) {
       used[x] = used[y] = 1;
@@ -179,16 +182,20 @@ std::vector<int> assignStrokes(const Strokes& s, const std::vector<std::vector<i
   for (int i = 0; i < cracks; ++i)
     if (first[i] >= 0) owner[first[i]] = i;
   auto has = [](const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); };
-  // Whether stroke k leaves one of crack i's strokes midway (ends at a junction that one passes through).
-  auto branchOf = [&](int i, int k) {
-    for (int m = 0; m < s.count; ++m)
-      if (owner[m] == i)
-        for (int j : s.endJunctions[k])
-          if (has(s.throughJunctions[m], j)) return true;
+  // Whether stroke k is another crack than crack i's strokes: it meets one of them at a junction that either
+  // passes through (a branch leaving it, a crack crossing it, the bar of its T).
+  auto another = [&](int i, int k) {
+    for (int m = 0; m < s.count; ++m) {
+      if (owner[m] != i) continue;
+      for (int j : s.endJunctions[k])
+        if (has(s.throughJunctions[m], j)) return true;
+      for (int j : s.throughJunctions[k])
+        if (has(s.throughJunctions[m], j) || has(s.endJunctions[m], j)) return true;
+    }
     return false;
   };
   // More strokes a crack's points lie along (its pieces across a gap, the arms of a fork it ends in), most covered
-  // first, to the crack that covers each most, unless it is a branch of that crack's own strokes.
+  // first, to the crack that covers each most, unless it is another crack that meets that one's strokes.
   std::vector<std::pair<int, int>> more;  // (covered, stroke)
   for (int k = 0; k < s.count; ++k)
     if (owner[k] < 0)
@@ -200,7 +207,7 @@ std::vector<int> assignStrokes(const Strokes& s, const std::vector<std::vector<i
     int best = -1;
     for (int i = 0; i < cracks; ++i)
       if (claims(i, k) && (best < 0 || covered[i][k] > covered[best][k])) best = i;
-    if (best >= 0 && !branchOf(best, k)) owner[k] = best;
+    if (best >= 0 && !another(best, k)) owner[k] = best;
   }
   // A crack given none takes the free stroke it lies along most, whatever the share.
   for (int i = 0; i < cracks; ++i) {

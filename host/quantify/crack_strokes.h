@@ -5,6 +5,7 @@
 // crack runs straight through and its branch ends there, however the points were split; a stroke is a run of chains
 // joined by such pairs. Each stroke then goes to the crack whose points explain it best.
 #pragma once
+#include <array>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -23,6 +24,7 @@ struct Strokes {
   std::vector<std::vector<int>> endJunctions;      // per stroke: the junctions where it ends (an arm left unpaired)
   std::vector<std::vector<int>> throughJunctions;  // per stroke: the junctions it passes through (two arms paired)
   std::vector<int> junctionOf;                 // per node: its junction (nodes joined by chains inside one)
+  std::vector<std::array<bool, 2>> endAtJunction;  // per chain: whether its first and last pixel meet a junction of 3+ arms
 };
 
 // `span`: the longest chain from a junction that can lie inside it, twice that between two junctions (a junction
@@ -37,8 +39,9 @@ Strokes strokesOf(const Skeleton& sk, int span, double maxTurnDeg = 45);
 // (in bins, of `bins[s]`) crack i's points lie along; a crack may claim a stroke it covers at least `minShare` of.
 // First one stroke per crack, the assignment that explains the most of the cracks' points (so a crack's branch that
 // took half of the crack's points goes to the branch, and the crack to the other instance); then the strokes left to
-// the crack that covers each most (its pieces across a gap, the arms of a fork it ends in), unless the stroke leaves
-// one of that crack's strokes midway (a branch); then a crack given none takes the free stroke it covers most.
+// the crack that covers each most (its pieces across a gap, the arms of a fork it ends in), unless it meets that
+// crack's strokes at a junction one of them passes through (a branch, a crossing crack, a T's bar: another crack,
+// which measureNetwork splits off); then a crack given none takes the free stroke it covers most.
 std::vector<int> assignStrokes(const Strokes& s, const std::vector<std::vector<int>>& covered, const std::vector<int>& bins,
                                double minShare = 0.3);
 

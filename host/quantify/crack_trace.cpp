@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <set>
 #include <opencv2/imgproc.hpp>
 
@@ -203,15 +202,27 @@ class ChainBins {
         }
   }
   int bins(std::size_t chain) const { return static_cast<int>(std::ceil(sk_.chains[chain].pixels.size() / bin_)); }
-  // Per chain, how many of its bins `pts` (raster cells) lie beside.
-  std::vector<int> covered(const std::vector<cv::Point>& pts, double widthCells) const {
+  // The skeleton pixel nearest `q` (a raster cell) within `widthCells`, as (x, y); x < 0 for none.
+  cv::Point nearest(cv::Point q, double widthCells) const {
+    if (q.x < 0 || q.y < 0 || q.x >= dist_.cols || q.y >= dist_.rows || dist_.at<float>(q) > widthCells) return {-1, -1};
+    const int l = label_.at<int>(q);
+    if (l < 0 || l >= static_cast<int>(pixelOfLabel_.size())) return {-1, -1};
+    return pixelOfLabel_[l];
+  }
+  int chainNear(cv::Point q, double widthCells) const {
+    const cv::Point p = nearest(q, widthCells);
+    return p.x < 0 ? -1 : chainOf_.at<int>(p);
+  }
+  // Per chain, how many of its bins `pts` (raster cells) lie beside; with `away`, only where they are at least
+  // `skip` pixels along it from a junction its ends meet (whose points reach into every arm).
+  std::vector<int> covered(const std::vector<cv::Point>& pts, double widthCells, const Strokes* away = nullptr, int skip = 0) const {
     std::vector<std::set<int>> hit(sk_.chains.size());
     for (const auto& q : pts) {
-      if (q.x < 0 || q.y < 0 || q.x >= dist_.cols || q.y >= dist_.rows || dist_.at<float>(q) > widthCells) continue;
-      const int l = label_.at<int>(q);
-      if (l < 0 || l >= static_cast<int>(pixelOfLabel_.size()) || pixelOfLabel_[l].x < 0) continue;
-      const cv::Point p = pixelOfLabel_[l];
-      hit[chainOf_.at<int>(p)].insert(static_cast<int>(indexOf_.at<int>(p) / bin_));
+      const cv::Point p = nearest(q, widthCells);
+      if (p.x < 0) continue;
+      const int k = chainOf_.at<int>(p), i = indexOf_.at<int>(p), n = static_cast<int>(sk_.chains[k].pixels.size());
+      if (away && ((away->endAtJunction[k][0] && i < skip) || (away->endAtJunction[k][1] && i >= n - skip))) continue;
+      hit[k].insert(static_cast<int>(i / bin_));
     }
     std::vector<int> out(hit.size());
     for (std::size_t k = 0; k < hit.size(); ++k) out[k] = static_cast<int>(hit[k].size());
@@ -266,6 +277,73 @@ cv::Mat networkBand(const std::vector<NetworkMember>& members, const TracePlane&
   return band;
 }
 
+// Strokes of a network's skeleton measured as one crack: their chains smoothed as an image skeleton's, the steps
+// across the junctions they pass, and at each free end the band's radius there (a skeleton stops at the centre of
+// the last disc the band holds, that far short of its tip); the band's median width along them.
+class StrokeMeasure {
+ public:
+  // `dist`: the band's distance transform.
+  StrokeMeasure(const Skeleton& sk, const Strokes& st, const cv::Mat& band, const cv::Mat& dist, const TracePlane& plane,
+                cv::Point origin, double cell, int span)
+      : sk_(sk), st_(st), plane_(plane), origin_(origin), cell_(cell), span_(span), deg_(sk.nodes.size(), 0), dist_(dist) {
+    cv::connectedComponents(band, pieceOf_, 8, CV_32S);
+    lengths_ = chainLengths(sk, cell, &smoothed_);
+    for (const auto& c : sk.chains)
+      if (c.nodeA >= 0 && c.nodeB >= 0) ++deg_[c.nodeA], ++deg_[c.nodeB];
+  }
+  TraceLength operator()(const std::vector<int>& strokes) const {
+    TraceLength t;
+    t.cellMm = cell_;
+    std::vector<float> widths;
+    std::set<int> pieces;
+    const int every = std::max(1, static_cast<int>(std::lround(1 / cell_)));
+    for (int s : strokes) t.length += st_.throughCells[s] * cell_;
+    for (std::size_t k = 0; k < sk_.chains.size(); ++k) {
+      if (st_.strokeOf[k] < 0 || std::find(strokes.begin(), strokes.end(), st_.strokeOf[k]) == strokes.end()) continue;
+      const auto& c = sk_.chains[k];
+      const auto& sm = smoothed_[k];
+      t.length += lengths_[k];
+      pieces.insert(pieceOf_.at<int>(c.pixels.front()));
+      for (const auto& p : c.pixels) widths.push_back(2 * dist_.at<float>(p));
+      for (std::size_t i = 0; i < sm.size(); i += every) t.line.push_back(world(sm[i]));
+      for (int end = 0; end < 2; ++end) {
+        const int node = end == 0 ? c.nodeA : c.nodeB;
+        if (node < 0 || deg_[node] != 1 || sm.empty()) continue;
+        TraceEnd e;
+        e.radiusMm = dist_.at<float>(sk_.nodes[node]) * cell_;
+        e.at = world(end == 0 ? sm.front() : sm.back());
+        const cv::Point2d away = -directionInto(c.pixels, end == 0, span_);
+        e.outward = (away.x * plane_.u + away.y * plane_.v).normalized();
+        t.length += e.radiusMm;
+        t.ends.push_back(e);
+      }
+    }
+    if (!widths.empty()) {
+      std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+      t.widthMm = widths[widths.size() / 2] * cell_;
+    }
+    t.pieces = static_cast<int>(pieces.size());
+    t.endToEnd = farthestApart(t.ends);
+    return t;
+  }
+
+ private:
+  Vector3d world(const cv::Point2d& p) const {
+    return plane_.origin + ((origin_.x + p.x + 0.5) * cell_) * plane_.u + ((origin_.y + p.y + 0.5) * cell_) * plane_.v;
+  }
+  const Skeleton& sk_;
+  const Strokes& st_;
+  const TracePlane& plane_;
+  cv::Point origin_;
+  double cell_;
+  int span_;
+  std::vector<int> deg_;
+  const cv::Mat& dist_;
+  cv::Mat pieceOf_;
+  std::vector<double> lengths_;
+  std::vector<std::vector<cv::Point2d>> smoothed_;
+};
+
 }  // namespace
 
 NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau) {
@@ -283,23 +361,15 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   const cv::Mat band = networkBand(members, plane, cell, tau, origin, cellsOf);
   for (std::size_t m = 0; m < nm; ++m) out.lengths[m].cells = cellsOf[m];
   if (band.empty()) return out;
-  cv::Mat pieceOf;
-  cv::connectedComponents(band, pieceOf, 8, CV_32S);
   const Skeleton sk = skeletonize(band, 1.5);
   if (sk.chains.empty()) return out;
   cv::Mat dist;
   cv::distanceTransform(band, dist, cv::DIST_L2, 3);
-  auto medianWidth = [&](const std::vector<std::size_t>& chains) {
-    std::vector<float> w;
-    for (std::size_t k : chains)
-      for (const auto& p : sk.chains[k].pixels) w.push_back(2 * dist.at<float>(p));
-    if (w.empty()) return 0.0;
-    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-    return static_cast<double>(w[w.size() / 2]);
-  };
-  std::vector<std::size_t> every(sk.chains.size());
-  std::iota(every.begin(), every.end(), 0);
-  const double widthCells = medianWidth(every);
+  std::vector<float> widths;  // the band's width along its skeleton (cells)
+  for (const auto& c : sk.chains)
+    for (const auto& p : c.pixels) widths.push_back(2 * dist.at<float>(p));
+  std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+  const double widthCells = widths[widths.size() / 2];
   const int span = std::max(6, static_cast<int>(std::lround(1.5 * widthCells)));
   const Strokes st = strokesOf(sk, span);
 
@@ -308,18 +378,21 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   std::vector<int> bins(st.count, 0);
   for (std::size_t k = 0; k < sk.chains.size(); ++k)
     if (st.strokeOf[k] >= 0) bins[st.strokeOf[k]] += chainBins.bins(k);
-  std::vector<std::vector<int>> covered(nm, std::vector<int>(st.count, 0));
+  std::vector<std::vector<int>> covered(nm, std::vector<int>(st.count, 0)), coveredAway = covered;
+  std::vector<std::vector<cv::Point>> ownCells(nm);  // the members' points on the raster
+  const int junctionReach = static_cast<int>(std::lround(2 * widthCells));
   for (std::size_t m = 0; m < nm; ++m) {
     if (!members[m].own) continue;
-    std::vector<cv::Point> cells;
+    auto& cells = ownCells[m];
     for (const auto& q : *members[m].own) {
       const Vector3d d = q.cast<double>() - plane.origin;
       cells.emplace_back(static_cast<int>(std::floor(d.dot(plane.u) / cell)) - origin.x,
                          static_cast<int>(std::floor(d.dot(plane.v) / cell)) - origin.y);
     }
     const auto perChain = chainBins.covered(cells, widthCells);
+    const auto perChainAway = chainBins.covered(cells, widthCells, &st, junctionReach);
     for (std::size_t k = 0; k < sk.chains.size(); ++k)
-      if (st.strokeOf[k] >= 0) covered[m][st.strokeOf[k]] += perChain[k];
+      if (st.strokeOf[k] >= 0) covered[m][st.strokeOf[k]] += perChain[k], coveredAway[m][st.strokeOf[k]] += perChainAway[k];
   }
   std::vector<int> owner = assignStrokes(st, covered, bins);
   // A lone trace whose points lie along none (or that has none) is measured whole.
@@ -334,46 +407,34 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
     if (*best > 0) out.partOf[m] = static_cast<int>(best - along.begin());
   }
 
-  // Each member's strokes measured: their chains smoothed as an image skeleton's, the steps across the junctions
-  // they pass, and at each free end the band's radius there (a skeleton stops at the centre of the last disc the
-  // band holds, that far short of its tip).
-  std::vector<std::vector<cv::Point2d>> sm;
-  const auto lengths = chainLengths(sk, cell, &sm);
-  std::vector<int> deg(sk.nodes.size(), 0);
-  for (const auto& c : sk.chains)
-    if (c.nodeA >= 0 && c.nodeB >= 0) ++deg[c.nodeA], ++deg[c.nodeB];
-  const int every1mm = std::max(1, static_cast<int>(std::lround(1 / cell)));
-  auto world = [&](const cv::Point2d& p) {
-    return Vector3d(plane.origin + ((origin.x + p.x + 0.5) * cell) * plane.u + ((origin.y + p.y + 0.5) * cell) * plane.v);
+  const StrokeMeasure measureOf(sk, st, band, dist, plane, origin, cell, span);
+  auto strokesOwnedBy = [&](int m) {
+    std::vector<int> mine;
+    for (int s = 0; s < st.count; ++s)
+      if (owner[s] == m) mine.push_back(s);
+    return mine;
   };
   for (std::size_t m = 0; m < nm; ++m) {
-    TraceLength& t = out.lengths[m];
-    std::vector<std::size_t> mine;
-    std::set<int> pieces;
-    for (std::size_t k = 0; k < sk.chains.size(); ++k)
-      if (st.strokeOf[k] >= 0 && owner[st.strokeOf[k]] == static_cast<int>(m)) mine.push_back(k);
-    for (int s = 0; s < st.count; ++s)
-      if (owner[s] == static_cast<int>(m)) t.length += st.throughCells[s] * cell;
-    for (std::size_t k : mine) {
-      const auto& c = sk.chains[k];
-      t.length += lengths[k];
-      pieces.insert(pieceOf.at<int>(c.pixels.front()));
-      for (std::size_t i = 0; i < sm[k].size(); i += every1mm) t.line.push_back(world(sm[k][i]));
-      for (int end = 0; end < 2; ++end) {
-        const int node = end == 0 ? c.nodeA : c.nodeB;
-        if (node < 0 || deg[node] != 1 || sm[k].empty()) continue;
-        TraceEnd e;
-        e.radiusMm = dist.at<float>(sk.nodes[node]) * cell;
-        e.at = world(end == 0 ? sm[k].front() : sm[k].back());
-        const cv::Point2d away = -directionInto(c.pixels, end == 0, span);
-        e.outward = (away.x * plane.u + away.y * plane.v).normalized();
-        t.length += e.radiusMm;
-        t.ends.push_back(e);
-      }
-    }
-    t.widthMm = medianWidth(mine) * cell;
-    t.pieces = static_cast<int>(pieces.size());
-    t.endToEnd = farthestApart(t.ends);
+    const int views = out.lengths[m].views, cells = out.lengths[m].cells;
+    out.lengths[m] = measureOf(strokesOwnedBy(static_cast<int>(m)));
+    out.lengths[m].views = views, out.lengths[m].cells = cells;
+  }
+  // Strokes left that a member's points lie along away from the junctions (whose points reach into every arm), two
+  // bins or more: another crack the clustering gave that member (its branch, the crack crossing it, its T's bar),
+  // split off with the member's points along it.
+  for (int s = 0; s < st.count; ++s) {
+    if (owner[s] >= 0) continue;
+    int best = -1;
+    for (std::size_t m = 0; m < nm; ++m)
+      if (coveredAway[m][s] >= 2 && (best < 0 || coveredAway[m][s] > coveredAway[best][s])) best = static_cast<int>(m);
+    if (best < 0) continue;
+    NetworkSplit split;
+    split.member = best;
+    for (std::size_t i = 0; i < ownCells[best].size(); ++i)
+      if (const int k = chainBins.chainNear(ownCells[best][i], widthCells); k >= 0 && st.strokeOf[k] == s) split.points.push_back(i);
+    split.length = measureOf({s});
+    split.length.views = out.lengths[best].views;
+    out.splits.push_back(std::move(split));
   }
   return out;
 }

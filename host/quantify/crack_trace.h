@@ -121,9 +121,17 @@ struct NetworkMember {
   const CrackTrace* trace = nullptr;
   const std::vector<Eigen::Vector3f>* own = nullptr;  // the crack's points (world mm); none: a lone trace is measured whole
 };
+// A stroke no member was measured for that a member's points lie along (at least 30 % of it): another crack the
+// clustering gave that member (its branch, a crack crossing it, its T's bar).
+struct NetworkSplit {
+  int member = -1;
+  std::vector<std::size_t> points;  // indices into the member's `own` of its points along the stroke
+  TraceLength length;
+};
 struct NetworkLengths {
   std::vector<TraceLength> lengths;  // per member; length 0 for a member given no stroke
   std::vector<int> partOf;           // per member given no stroke: the member whose strokes its points lie along most, else -1
+  std::vector<NetworkSplit> splits;
 };
 // The members' cells kept by the vote (at least `tau` of the views that see them), laid on one raster (the first
 // member's plane, the finest member's cell), skeletonized, split into strokes through the junctions by straightest

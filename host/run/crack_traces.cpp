@@ -211,7 +211,8 @@ std::vector<std::vector<int>> networks(const Traces& t) {
 // settled, grown into the views that detected it beyond its points, settled again; the touching traces measured
 // together as one network's strokes.
 CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, const cluster::ClusterResult& clusters,
-                        const std::vector<InstancePoints>& inst, const std::vector<std::vector<ViewHits>>& hits) {
+                        const std::vector<InstancePoints>& inst, const std::vector<std::vector<ViewHits>>& hits,
+                        double minLengthMm) {
   Traces traces = startTraces(frames, recon, clusters, hits);
   {
     Progress bar("trace", traces.byFrame.size());
@@ -235,6 +236,12 @@ CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, con
       out.lengths[net[k]] = measured.lengths[k];
       if (measured.partOf[k] >= 0) out.partOf[net[k]] = net[measured.partOf[k]];
     }
+    for (const auto& sp : measured.splits)
+      if (sp.length.length >= minLengthMm && !sp.points.empty()) {
+        spdlog::info("quantify: crack {} holds another crack its points lie along ({:.0f} mm, {} points): split off",
+                     clusters.instances[net[sp.member]].id, sp.length.length, sp.points.size());
+        out.splits.push_back({net[sp.member], sp.points, sp.length});
+      }
   }
   return out;
 }

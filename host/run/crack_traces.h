@@ -16,13 +16,21 @@ namespace dm::run {
 // Per instance (cluster order): its trace's length, for cracks detected in some view (`hits`: per instance, the
 // views its points land on a mask of its class in); and for an instance given no stroke of the network it is part
 // of (quantify::measureNetwork), the instance whose stroke its points lie along, else -1.
+// `splits`: the other cracks an instance's points lie along (quantify::NetworkSplit) at least `minLengthMm` long,
+// to be split off.
+struct CrackSplit {
+  int instance = -1;
+  std::vector<std::size_t> points;  // indices into the instance's points
+  quantify::TraceLength length;
+};
 struct CrackTraces {
   std::vector<std::optional<quantify::TraceLength>> lengths;
   std::vector<int> partOf;
+  std::vector<CrackSplit> splits;
 };
 CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, const cluster::ClusterResult& clusters,
                         const std::vector<quantify::InstancePoints>& inst,
-                        const std::vector<std::vector<quantify::ViewHits>>& hits);
+                        const std::vector<std::vector<quantify::ViewHits>>& hits, double minLengthMm);
 
 // The instances regrouped where cracks' traces join (quantify::tracesJoin) or one is part of another's stroke,
 // transitively, each group with its joined trace; `groups` empty when nothing joins.

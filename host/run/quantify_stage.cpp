@@ -132,10 +132,21 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   q.clusters = clustered;
   auto inst = instancePoints(q.clusters, cloud);
   auto hits = viewHits(frames, recon, inst);
-  const CrackTraces traced = crackTraces(frames, recon, q.clusters, inst, hits);
+  CrackTraces traced = crackTraces(frames, recon, q.clusters, inst, hits, cfg.minSize.crackLengthMm);
+  if (!traced.splits.empty()) {
+    std::vector<std::pair<int, std::vector<std::size_t>>> parts;
+    for (const auto& sp : traced.splits) {
+      parts.emplace_back(sp.instance, sp.points);
+      traced.lengths.push_back(sp.length);
+      traced.partOf.push_back(-1);
+    }
+    q.clusters = cluster::splitInstances(q.clusters, cloud.cloud.points, parts);
+    inst = instancePoints(q.clusters, cloud);
+    hits = viewHits(frames, recon, inst);
+  }
   auto traces = traced.lengths;
   if (Joined j = joinPieces(q.clusters, traced); !j.groups.empty()) {
-    q.clusters = cluster::joinInstances(clustered, cloud.cloud.points, j.groups);
+    q.clusters = cluster::joinInstances(q.clusters, cloud.cloud.points, j.groups);
     std::vector<std::vector<ViewHits>> joinedHits;
     for (const auto& g : j.groups) {
       std::map<int, ViewHits> byFrame;

@@ -227,3 +227,31 @@ TEST_CASE("the synthetic abutment's cracks cluster into their ground-truth insta
   INFO(exactGroups << " of " << groups << " crack groups exact");
   CHECK(exactGroups >= groups - 2);
 }
+
+TEST_CASE("splitting moves the parts' points into new instances and leaves the rest, both described again", "[cluster]") {
+  // One instance holding a crack along x and its branch along y (the clustering kept them together).
+  std::vector<Vector3f> pts;
+  ClusterResult in;
+  in.instances.resize(1);
+  in.instances[0].cls = 0;
+  for (int i = 0; i < 100; ++i) pts.emplace_back(3.0f * i, 0, 0);
+  for (int i = 1; i <= 40; ++i) pts.emplace_back(150, 3.0f * i, 0);
+  for (std::uint32_t i = 0; i < pts.size(); ++i) in.instances[0].points.push_back(i);
+  in.instanceOf.assign(pts.size(), 0);
+  describe(in.instances[0], pts);
+  std::vector<std::size_t> branch;
+  for (std::size_t i = 100; i < 140; ++i) branch.push_back(i);
+  branch.push_back(100);  // listed twice: taken once
+  const ClusterResult out = splitInstances(in, pts, {{0, branch}});
+  REQUIRE(out.instances.size() == 2);
+  CHECK(out.instances[0].points.size() == 100);
+  CHECK(out.instances[1].points.size() == 40);
+  CHECK(out.instances[1].id == 1);
+  CHECK(out.instances[1].cls == 0);
+  CHECK(out.instanceOf[120] == 1);
+  CHECK(out.instanceOf[50] == 0);
+  // Each described from its own points: the crack along x, the branch along y.
+  CHECK(std::abs(out.instances[0].axes.col(0).x()) > 0.99);
+  CHECK(std::abs(out.instances[1].axes.col(0).y()) > 0.99);
+  CHECK(std::abs(out.instances[0].centroid.y()) < 1e-6);
+}

@@ -232,6 +232,21 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   CHECK(std::abs(net.lengths[1].length - lengthOf(branchSeen)) < 0.05 * lengthOf(branchSeen));
   CHECK(net.partOf == std::vector<int>{-1, -1});
   CHECK_FALSE(quantify::tracesJoin(net.lengths[0], net.lengths[1]));
+  // One instance whose points lie along both (the clustering kept the branch with its crack): measured for the
+  // crack through the junction, the branch split off with the points along it.
+  auto both = pointsOn(crack, -330, 330);
+  const std::size_t onCrack = both.size();
+  both.insert(both.end(), withBranch.begin() + static_cast<std::ptrdiff_t>(withBranch.size() - (branch.size() - 20 + 2) / 3), withBranch.end());
+  const auto whole = layOut({crack, branch}, {}, both);
+  const auto kept = quantify::measureNetwork({{&whole, &both}});
+  INFO("kept " << kept.lengths[0].length << " splits " << kept.splits.size());
+  CHECK(std::abs(kept.lengths[0].length - truth) < 0.02 * truth);
+  REQUIRE(kept.splits.size() == 1);
+  CHECK(std::abs(kept.splits[0].length.length - lengthOf(branchSeen)) < 0.05 * lengthOf(branchSeen));
+  std::size_t ofBranch = 0;
+  for (std::size_t i : kept.splits[0].points) ofBranch += i >= onCrack;
+  CHECK(ofBranch > 0.8 * kept.splits[0].points.size());
+  CHECK(ofBranch > 0.5 * (both.size() - onCrack));
   // The same cut with no branch joins.
   const auto rightOfCut = traceOf({crack}, [](const Vector3d& p) { return p.x() >= -10; }, pointsOn(crack, -8, 330));
   CHECK(quantify::tracesJoin(leftOfCut.measure(0.5, leftPoints), rightOfCut));
