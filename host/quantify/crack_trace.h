@@ -137,7 +137,7 @@ struct NetworkLengths {
 // member's plane, the finest member's cell), skeletonized, split into strokes through the junctions by straightest
 // continuation (crack_strokes.h), and each stroke measured for the member whose points explain it (assignStrokes):
 // however the clustering split a crack and its branch at their junction, the crack is measured through it and the
-// branch from it.
+// branch from it. Every length is 0 where the network's raster would pass 64 M cells.
 NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau = 0.5);
 
 }  // namespace dm::quantify

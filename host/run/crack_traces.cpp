@@ -231,7 +231,10 @@ CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, con
   for (const auto& net : networks(traces)) {
     std::vector<quantify::NetworkMember> members;
     for (int i : net) members.push_back({&*traces.byInstance[i], &inst[i].points});
-    const auto measured = quantify::measureNetwork(members);
+    auto measured = quantify::measureNetwork(members);
+    // A network too large for one raster (quantify::measureNetwork refuses past 64 M cells): each trace alone.
+    if (net.size() > 1 && std::all_of(measured.lengths.begin(), measured.lengths.end(), [](const auto& l) { return l.length == 0; }))
+      for (std::size_t k = 0; k < net.size(); ++k) measured.lengths[k] = members[k].trace->measure(0.5, inst[net[k]].points);
     for (std::size_t k = 0; k < net.size(); ++k) {
       out.lengths[net[k]] = measured.lengths[k];
       if (measured.partOf[k] >= 0) out.partOf[net[k]] = net[measured.partOf[k]];
