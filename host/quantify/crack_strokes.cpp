@@ -19,7 +19,7 @@ cv::Point2d directionInto(const std::vector<cv::Point>& px, bool atStart, int sp
   return l > 0 ? d / l : cv::Point2d(0, 0);
 }
 
-Strokes strokesOf(const Skeleton& sk, int span, double maxTurnDeg) {
+Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg) {
   const std::size_t nc = sk.chains.size(), nn = sk.nodes.size();
   Strokes out;
   auto isJunction = [&](int n) { return n >= 0 && sk.nodeDegree[n] >= 3; };
@@ -68,7 +68,7 @@ Strokes strokesOf(const Skeleton& sk, int span, double maxTurnDeg) {
     for (int end = 0; end < 2; ++end)
       if (const int node = endNode(k, end); node >= 0) {
         const auto& px = sk.chains[k].pixels;
-        arms[out.junctionOf[node]].push_back({static_cast<int>(k), end, end == 0 ? px.front() : px.back(), directionInto(px, end == 0, 2 * span, span)});
+        arms[out.junctionOf[node]].push_back({static_cast<int>(k), end, end == 0 ? px.front() : px.back(), directionInto(px, end == 0, std::max(reach, 2 * span), span)});
       }
   }
   cluster::UnionFind stroke(nc);

@@ -28,12 +28,12 @@ struct Strokes {
 };
 
 // `span`: the longest chain from a junction that can lie inside it, twice that between two junctions (a junction
-// thins into a few nodes joined by such chains, a crossing into two);
-// an arm's direction is taken over the 2 `span` pixels after its first `span`, where the thinning bends the
-// skeleton toward the junction. At a junction of three or more arms, arms are paired
-// while they continue each other within `maxTurnDeg`; a junction of two (a spur pruned away) is a bend, paired
-// whatever its angle.
-Strokes strokesOf(const Skeleton& sk, int span, double maxTurnDeg = 45);
+// thins into a few nodes joined by such chains, a crossing into two). An arm's direction is the chord from `span`
+// pixels out (where the thinning no longer bends the skeleton toward the junction) to `reach` pixels beyond that (at
+// least 2 `span`): long enough that a crack's wiggle near the junction does not decide which arm continues it. At a
+// junction of three or more arms, arms are paired while they continue each other within `maxTurnDeg`; a junction of
+// two (a spur pruned away) is a bend, paired whatever its angle.
+Strokes strokesOf(const Skeleton& sk, int span, int reach = 0, double maxTurnDeg = 45);
 
 // Which crack (row of `covered`) each stroke is measured for, -1 for none. `covered[i][s]`: how much of stroke s
 // (in bins, of `bins[s]`) crack i's points lie along; a crack may claim a stroke it covers at least `minShare` of.

@@ -371,7 +371,9 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
   const double widthCells = widths[widths.size() / 2];
   const int span = std::max(6, static_cast<int>(std::lround(1.5 * widthCells)));
-  const Strokes st = strokesOf(sk, span);
+  // Arms' directions over 50 mm beyond the junction's reach: on the generator's crack groups (25 branch pairs over
+  // 13 scenes) the chord to 24 mm paired two branches with half their crack, the chord to 60 mm none.
+  const Strokes st = strokesOf(sk, span, static_cast<int>(std::lround(50 / cell)));
 
   // How much of each stroke each member's own points lie along, in 10 mm bins.
   const ChainBins chainBins(sk, band.size(), 10 / cell);
