@@ -117,6 +117,47 @@ Widths crackWidths(const Reconstruction& recon, const Measurements& m, const qua
   return w;
 }
 
+// The cracks regrouped by their traces (crack_traces.h): other cracks an instance holds split off, pieces of one
+// crack joined; `clusters`, `inst` and `hits` follow the new instances. Per instance, its trace's length.
+std::vector<std::optional<quantify::TraceLength>> regroupByTraces(const FrameSet& frames, const Reconstruction& recon,
+                                                                  const Cloud& cloud, double minLengthMm,
+                                                                  cluster::ClusterResult& clusters,
+                                                                  std::vector<InstancePoints>& inst,
+                                                                  std::vector<std::vector<ViewHits>>& hits) {
+  CrackTraces traced = crackTraces(frames, recon, clusters, inst, hits, minLengthMm);
+  if (!traced.splits.empty()) {
+    std::vector<std::pair<int, std::vector<std::size_t>>> parts;
+    for (const auto& sp : traced.splits) {
+      parts.emplace_back(sp.instance, sp.points);
+      traced.lengths.push_back(sp.length);
+      traced.partOf.push_back(-1);
+    }
+    clusters = cluster::splitInstances(clusters, cloud.cloud.points, parts);
+    inst = instancePoints(clusters, cloud);
+    hits = viewHits(frames, recon, inst);
+  }
+  auto traces = traced.lengths;
+  if (Joined j = joinPieces(clusters, traced); !j.groups.empty()) {
+    clusters = cluster::joinInstances(clusters, cloud.cloud.points, j.groups);
+    std::vector<std::vector<ViewHits>> joinedHits;
+    for (const auto& g : j.groups) {
+      std::map<int, ViewHits> byFrame;
+      for (int k : g)
+        for (const auto& h : hits[k]) {
+          auto& v = byFrame.try_emplace(h.frame, ViewHits{h.frame, 0, 0}).first->second;
+          v.distanceMm = (v.distanceMm * v.hits + h.distanceMm * h.hits) / (v.hits + h.hits);
+          v.hits += h.hits;
+        }
+      joinedHits.emplace_back();
+      for (const auto& [f, h] : byFrame) joinedHits.back().push_back(h);
+    }
+    hits = std::move(joinedHits);
+    traces = std::move(j.traces);
+    inst = instancePoints(clusters, cloud);
+  }
+  return traces;
+}
+
 }  // namespace
 
 Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
@@ -132,37 +173,7 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   q.clusters = clustered;
   auto inst = instancePoints(q.clusters, cloud);
   auto hits = viewHits(frames, recon, inst);
-  CrackTraces traced = crackTraces(frames, recon, q.clusters, inst, hits, cfg.minSize.crackLengthMm);
-  if (!traced.splits.empty()) {
-    std::vector<std::pair<int, std::vector<std::size_t>>> parts;
-    for (const auto& sp : traced.splits) {
-      parts.emplace_back(sp.instance, sp.points);
-      traced.lengths.push_back(sp.length);
-      traced.partOf.push_back(-1);
-    }
-    q.clusters = cluster::splitInstances(q.clusters, cloud.cloud.points, parts);
-    inst = instancePoints(q.clusters, cloud);
-    hits = viewHits(frames, recon, inst);
-  }
-  auto traces = traced.lengths;
-  if (Joined j = joinPieces(q.clusters, traced); !j.groups.empty()) {
-    q.clusters = cluster::joinInstances(q.clusters, cloud.cloud.points, j.groups);
-    std::vector<std::vector<ViewHits>> joinedHits;
-    for (const auto& g : j.groups) {
-      std::map<int, ViewHits> byFrame;
-      for (int k : g)
-        for (const auto& h : hits[k]) {
-          auto& v = byFrame.try_emplace(h.frame, ViewHits{h.frame, 0, 0}).first->second;
-          v.distanceMm = (v.distanceMm * v.hits + h.distanceMm * h.hits) / (v.hits + h.hits);
-          v.hits += h.hits;
-        }
-      joinedHits.emplace_back();
-      for (const auto& [f, h] : byFrame) joinedHits.back().push_back(h);
-    }
-    hits = std::move(joinedHits);
-    traces = std::move(j.traces);
-    inst = instancePoints(q.clusters, cloud);
-  }
+  const auto traces = regroupByTraces(frames, recon, cloud, cfg.minSize.crackLengthMm, q.clusters, inst, hits);
   const cluster::ClusterResult& clusters = q.clusters;
   std::map<int, std::vector<std::pair<int, ViewHits>>> byFrame;  // frame -> (instance, hits)
   std::vector<std::vector<ViewHits>> chosen(inst.size());
