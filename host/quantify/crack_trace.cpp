@@ -252,14 +252,17 @@ cv::Mat networkBand(const std::vector<NetworkMember>& members, const TracePlane&
   std::vector<std::vector<cv::Point2d>> at(members.size());
   cellsOf.assign(members.size(), 0);
   cv::Point2d lo(1e300, 1e300), hi(-1e300, -1e300);
-  for (std::size_t m = 0; m < members.size(); ++m)
-    for (const auto& c : members[m].trace->keptCells(tau)) {
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    std::vector<TraceCell> found;
+    if (!members[m].kept) found = members[m].trace->keptCells(tau);
+    for (const auto& c : members[m].kept ? *members[m].kept : found) {
       const Vector3d d = c.world - plane.origin;
       const cv::Point2d p(d.dot(plane.u) / cell, d.dot(plane.v) / cell);
       at[m].push_back(p);
       lo.x = std::min(lo.x, p.x), lo.y = std::min(lo.y, p.y), hi.x = std::max(hi.x, p.x), hi.y = std::max(hi.y, p.y);
       ++cellsOf[m];
     }
+  }
   if (!(hi.x >= lo.x)) return {};
   const int pad = 6;
   origin = cv::Point(static_cast<int>(std::floor(lo.x)) - pad, static_cast<int>(std::floor(lo.y)) - pad);

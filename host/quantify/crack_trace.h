@@ -120,6 +120,7 @@ class CrackTrace {
 struct NetworkMember {
   const CrackTrace* trace = nullptr;
   const std::vector<Eigen::Vector3f>* own = nullptr;  // the crack's points (world mm); none: a lone trace is measured whole
+  const std::vector<TraceCell>* kept = nullptr;  // the trace's keptCells at the network's tau where found already
 };
 // A stroke no member was measured for that a member's points lie along (at least 30 % of it): another crack the
 // clustering gave that member (its branch, a crack crossing it, its T's bar).

@@ -157,7 +157,7 @@ void growTraces(const FrameSet& frames, const Reconstruction& recon, const std::
 // The traces that touch (kept cells in neighbouring 3 mm voxels) on one surface (planes within 30 degrees): the
 // networks a crack and its branches, a crossing or a T make, to be measured together; each network's members by
 // their kept cells, most first.
-std::vector<std::vector<int>> networks(const Traces& t) {
+std::vector<std::vector<int>> networks(const Traces& t, const std::vector<std::vector<quantify::TraceCell>>& kept) {
   constexpr double kVoxelMm = 3;
   const int n = static_cast<int>(t.byInstance.size());
   struct Voxel {
@@ -172,7 +172,7 @@ std::vector<std::vector<int>> networks(const Traces& t) {
   std::vector<int> cells(n, 0);
   for (int i = 0; i < n; ++i) {
     if (!t.byInstance[i]) continue;
-    for (const auto& c : t.byInstance[i]->keptCells(0.5)) {
+    for (const auto& c : kept[i]) {
       const Eigen::Vector3i q = (c.world / kVoxelMm).array().floor().cast<int>();
       auto& v = voxels[pack(q)];
       v.at = q;
@@ -228,9 +228,12 @@ CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, con
   CrackTraces out;
   out.lengths.resize(inst.size());
   out.partOf.assign(inst.size(), -1);
-  for (const auto& net : networks(traces)) {
+  std::vector<std::vector<quantify::TraceCell>> kept(inst.size());  // found once, for the networks and their measure
+  for (std::size_t i = 0; i < inst.size(); ++i)
+    if (traces.byInstance[i]) kept[i] = traces.byInstance[i]->keptCells(0.5);
+  for (const auto& net : networks(traces, kept)) {
     std::vector<quantify::NetworkMember> members;
-    for (int i : net) members.push_back({&*traces.byInstance[i], &inst[i].points});
+    for (int i : net) members.push_back({&*traces.byInstance[i], &inst[i].points, &kept[i]});
     auto measured = quantify::measureNetwork(members);
     // A network too large for one raster (quantify::measureNetwork refuses past 64 M cells): each trace alone.
     if (net.size() > 1 && std::all_of(measured.lengths.begin(), measured.lengths.end(), [](const auto& l) { return l.length == 0; }))
