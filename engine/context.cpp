@@ -83,6 +83,15 @@ DeviceInfo describe(VkPhysicalDevice pd, std::uint32_t index) {
   m.maxWorkGroupInvocations = l.maxComputeWorkGroupInvocations;
   m.maxPushConstantsSize = l.maxPushConstantsSize;
   m.timestampPeriodNs = l.timestampPeriod;
+  std::uint32_t loaderVersion = VK_API_VERSION_1_0;
+  vkEnumerateInstanceVersion(&loaderVersion);
+  if (base.apiVersion >= VK_API_VERSION_1_2 && loaderVersion >= VK_API_VERSION_1_2) {  // the instance is 1.2 too
+    VkPhysicalDeviceShaderAtomicInt64Features atomics{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_INT64_FEATURES};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    features.pNext = &atomics;
+    vkGetPhysicalDeviceFeatures2(pd, &features);
+    m.bufferInt64Atomics = features.features.shaderInt64 && atomics.shaderBufferInt64Atomics;
+  }
 
   std::uint32_t n = 0;
   vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, nullptr);
@@ -251,6 +260,7 @@ Context::Context(const ContextOptions& options) {
     if (options.maxGroupsX > 0)
       info_.limits.maxWorkGroupCount[0] = std::min(options.maxGroupsX, info_.limits.maxWorkGroupCount[0]);
     forceStaging_ = options.forceStaging || envFlag("DEFECTMAP_FORCE_STAGING");
+    if (options.noInt64Atomics || envFlag("DEFECTMAP_NO_INT64_ATOMICS")) info_.limits.bufferInt64Atomics = false;
     spdlog::info("vulkan device: {}", choiceReason_);
     createDevice();
     loadPipelineCache(options.cacheDir.value_or(defaultCacheDir()));
@@ -313,6 +323,14 @@ void Context::createDevice() {
   VkDeviceCreateInfo ci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
   ci.queueCreateInfoCount = 1;
   ci.pQueueCreateInfos = &q;
+  VkPhysicalDeviceShaderAtomicInt64Features atomics{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SHADER_ATOMIC_INT64_FEATURES};
+  VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  if (info_.limits.bufferInt64Atomics) {  // depth_warp's one-pass z-buffer
+    features.features.shaderInt64 = VK_TRUE;
+    atomics.shaderBufferInt64Atomics = VK_TRUE;
+    features.pNext = &atomics;
+    ci.pNext = &features;
+  }
   DM_VK(vkCreateDevice(physical_, &ci, nullptr, &device_));
   vkGetDeviceQueue(device_, info_.computeQueueFamily, 0, &queue_);
   vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);

@@ -6,6 +6,8 @@
 //   DEFECTMAP_MAX_BINDING_BYTES=N  pretend the device's storage-buffer range is N bytes, so a large GPU
 //                           takes the chunked path a small device takes (tests use it)
 //   DEFECTMAP_FORCE_STAGING=1  never map device-local memory: uploads go through staging buffers
+//   DEFECTMAP_NO_INT64_ATOMICS=1  do not use 64-bit buffer atomics even where the device has them, so a
+//                           device without them is served the path it takes (tests use it)
 //   DEFECTMAP_CACHE_DIR     where pipeline caches live (default $XDG_CACHE_HOME/defectmap or ~/.cache/defectmap)
 #pragma once
 #include <vulkan/vulkan.h>
@@ -34,6 +36,7 @@ struct DeviceLimits {
   double timestampPeriodNs = 0;          // nanoseconds per timestamp tick
   std::uint32_t timestampValidBits = 0;  // of the compute queue; 0 = no timestamps
   std::uint64_t deviceLocalBytes = 0;    // largest device-local heap
+  bool bufferInt64Atomics = false;       // shaderInt64 and shaderBufferInt64Atomics (enabled when present)
 };
 
 struct DeviceInfo {
@@ -67,6 +70,7 @@ struct ContextOptions {
   std::uint32_t maxGroupsX = 0;         // 0: the device's maxComputeWorkGroupCount[0] (tests lower it)
   bool forceStaging = false;            // also DEFECTMAP_FORCE_STAGING=1: never map device-local memory,
                                         // as on a discrete GPU without resizable BAR
+  bool noInt64Atomics = false;          // also DEFECTMAP_NO_INT64_ATOMICS=1
 };
 
 // The folder for caches (pipelines, the auto device decision): DEFECTMAP_CACHE_DIR, else

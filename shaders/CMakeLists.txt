@@ -3,7 +3,7 @@
 # interface header in iface/ rebuilds every shader that includes it. Nothing generated is committed.
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
-set(DEFECTMAP_KERNELS area_integrate copy depth_warp_project depth_warp_raster depth_warp_resolve scale_map project_vote)
+set(DEFECTMAP_KERNELS area_integrate copy depth_warp_project depth_warp_raster depth_warp_raster64 depth_warp_resolve scale_map project_vote)
 set(SPIRV_DIR ${CMAKE_CURRENT_BINARY_DIR}/spirv)
 file(MAKE_DIRECTORY ${SPIRV_DIR})
 

@@ -1,9 +1,9 @@
 // depth_warp (512x512 depth to 1920x1080 and 3840x2160 RGB) and scale_map on the synthetic sensor's geometry:
 // GPU (timestamps; inputs and ray maps resident) vs the reference twins. Verified before timing: winners of
 // raster+resolve on the GPU's vertices identical to the reference's, depths within 1e-5.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <algorithm>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd.hpp>
@@ -77,9 +77,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
       engine::download(ctx, s->warp->vertices(), gv.data(), gv.size() * sizeof(iface::vec4));
       const auto rr = ref::depthRaster(
           {s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0}, gv);
-      std::vector<std::uint32_t> gw(pixels);
+      const std::vector<std::uint32_t> gw = s->warp->downloadWinners();
       std::vector<float> gd(pixels);
-      engine::download(ctx, s->warp->winners(), gw.data(), pixels * 4);
       engine::download(ctx, s->warp->alignedDepth(), gd.data(), pixels * 4);
       if (gw != rr.winner) return std::string("winners differ");
       for (std::size_t i = 0; i < pixels; ++i)
@@ -128,7 +127,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
     // Coverage: the fraction of RGB pixels given a depth, by depth_warp and by registerDepth (with and without
     // its 2x2 dilation).
     warp.figures = [s, cvInputs, registered, pixels, w, h] {
-      const double ours = double(std::count_if(s->refDepth.begin(), s->refDepth.end(), [](float d) { return d > 0; })) / pixels;
+      const double ours =
+          double(std::count_if(s->refDepth.begin(), s->refDepth.end(), [](float d) { return d > 0; })) / pixels;
       const auto& [kd, kr, dist, rt, depth] = *cvInputs;
       cv::Mat dilated;
       cv::rgbd::registerDepth(kd, kr, dist, rt, depth, cv::Size(w, h), dilated, true);

@@ -1,9 +1,12 @@
 // GPU wrapper of depth_warp (contract: shaders/iface/depth_warp.h; twin: kernels-ref/depth_warp.h).
-// One frame per run(): upload the depth image, then project, reset, raster pass 1 and 2, resolve in one
-// submission. Results stay on the device until the next run (alignedDepth() feeds scale_map directly).
+// One frame per run(): upload the depth image, then project, reset, raster (one pass with 64-bit atomics
+// where the device has them and the z-buffer fits one binding, else two), resolve in one submission. Results stay on
+// the device until the next run (alignedDepth() feeds scale_map directly).
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "engine/buffer.h"
 #include "engine/pipeline.h"
@@ -25,7 +28,9 @@ class DepthWarp {
                  std::uint32_t outHeight, float edgeAbsMm, float edgeRel);
 
   const Buffer& vertices() const { return verts_; }
-  const Buffer& winners() const { return winner_; }
+  // The winning triangle per output pixel of the last run (DW_NONE where none), read back from the device.
+  std::vector<std::uint32_t> downloadWinners() const;
+  bool lastOnePass() const { return lastWide_; }            // the last raster was raster64's one pass
   const Buffer& alignedDepth() const { return depthOut_; }  // float per output pixel, mm, 0 = invalid
   double lastGpuNs() const { return lastGpuNs_; }
 
@@ -36,8 +41,11 @@ class DepthWarp {
   Context& ctx_;
   std::uint32_t local_;
   Pipeline project_, raster_, resolve_;
-  Buffer depthIn_, verts_, keys_, winner_, depthOut_;
+  std::optional<Pipeline> raster64_;  // where the device has 64-bit buffer atomics
+  Buffer depthIn_, verts_, keys_, planes_, winner_, depthOut_;
   double lastGpuNs_ = 0;
+  bool lastWide_ = false;
+  std::uint64_t lastPixels_ = 0;
 };
 
 }  // namespace dm::engine

@@ -33,6 +33,8 @@ void printDevice(const engine::DeviceInfo& d) {
   std::printf("    work groups          %u x %u x %u (count), %u invocations\n", l.maxWorkGroupCount[0],
               l.maxWorkGroupCount[1], l.maxWorkGroupCount[2], l.maxWorkGroupInvocations);
   std::printf("    push constants       %u bytes\n", l.maxPushConstantsSize);
+  std::printf("    64-bit atomics       %s\n", l.bufferInt64Atomics ? "yes (depth_warp rasters in one pass)"
+                                                                   : "no (depth_warp rasters in two passes)");
   if (l.timestampValidBits)
     std::printf("    timestamps           %u valid bits, period %g ns\n", l.timestampValidBits, l.timestampPeriodNs);
   else

@@ -66,47 +66,53 @@ Case randomCase(std::uint32_t seed, int dw, int dh, int rw, int rh) {
 
 }  // namespace
 
+// Both rasters: the one pass on 64-bit atomics (where the device has them) and the two 32-bit passes.
 TEST_CASE("depth_warp matches its reference: projection within tolerance, winners identical", "[kernels][depth_warp]") {
-  engine::Context& ctx = test::gpu();
-  engine::DepthWarp gpu(ctx);
-  for (auto [seed, dw, dh, rw, rh] : {std::tuple{1u, 37, 29, 101, 77}, std::tuple{2u, 64, 48, 320, 181},
-                                      std::tuple{3u, 2, 2, 7, 5}, std::tuple{4u, 129, 97, 640, 361}}) {
-    const Case c = randomCase(seed, dw, dh, rw, rh);
-    const auto pp = scale::projectParams(c.depth, c.rgb, c.T, 0.1);
-    const auto rays = scale::rayMap(c.depth);
-    engine::Buffer raysGpu = engine::deviceBufferFrom<vec2>(ctx, rays, "rays");
-    gpu.run(c.image, raysGpu, pp, 20, 0.03f);
-    std::vector<vec4> gv(rays.size());
-    engine::download(ctx, gpu.vertices(), gv.data(), gv.size() * sizeof(vec4));
-    const auto rv = ref::depthProject(pp, c.image, rays);
-    INFO("seed " << seed << " depth " << dw << "x" << dh << " -> " << rw << "x" << rh);
-    int validMismatch = 0;
-    for (std::size_t i = 0; i < rv.size(); ++i) {
-      if ((gv[i].w != 0) != (rv[i].w != 0)) {
-        ++validMismatch;
-        continue;
+  engine::ContextOptions twoPass;
+  twoPass.noInt64Atomics = true;
+  const auto twoPassCtx = test::makeContext(twoPass);
+  for (engine::Context* ctxp : {&test::gpu(), twoPassCtx.get()})
+    for (auto [seed, dw, dh, rw, rh] : {std::tuple{1u, 37, 29, 101, 77}, std::tuple{2u, 64, 48, 320, 181},
+                                        std::tuple{3u, 2, 2, 7, 5}, std::tuple{4u, 129, 97, 640, 361}}) {
+      engine::Context& ctx = *ctxp;
+      engine::DepthWarp gpu(ctx);
+      const Case c = randomCase(seed, dw, dh, rw, rh);
+      const auto pp = scale::projectParams(c.depth, c.rgb, c.T, 0.1);
+      const auto rays = scale::rayMap(c.depth);
+      engine::Buffer raysGpu = engine::deviceBufferFrom<vec2>(ctx, rays, "rays");
+      gpu.run(c.image, raysGpu, pp, 20, 0.03f);
+      std::vector<vec4> gv(rays.size());
+      engine::download(ctx, gpu.vertices(), gv.data(), gv.size() * sizeof(vec4));
+      const auto rv = ref::depthProject(pp, c.image, rays);
+      INFO("seed " << seed << " depth " << dw << "x" << dh << " -> " << rw << "x" << rh << ", raster in "
+                   << (gpu.lastOnePass() ? "one 64-bit pass" : "two passes"));
+      CHECK(gpu.lastOnePass() == (ctxp == &test::gpu() && ctx.limits().bufferInt64Atomics));
+      int validMismatch = 0;
+      for (std::size_t i = 0; i < rv.size(); ++i) {
+        if ((gv[i].w != 0) != (rv[i].w != 0)) {
+          ++validMismatch;
+          continue;
+        }
+        if (rv[i].w == 0) continue;
+        CHECK(std::abs(gv[i].x - rv[i].x) <= 1e-5f * std::abs(rv[i].x) + 1e-4f);
+        CHECK(std::abs(gv[i].y - rv[i].y) <= 1e-5f * std::abs(rv[i].y) + 1e-4f);
+        CHECK(std::abs(gv[i].z - rv[i].z) <= 1e-5f * rv[i].z);
       }
-      if (rv[i].w == 0) continue;
-      CHECK(std::abs(gv[i].x - rv[i].x) <= 1e-5f * std::abs(rv[i].x) + 1e-4f);
-      CHECK(std::abs(gv[i].y - rv[i].y) <= 1e-5f * std::abs(rv[i].y) + 1e-4f);
-      CHECK(std::abs(gv[i].z - rv[i].z) <= 1e-5f * rv[i].z);
+      CHECK(validMismatch == 0);
+      // Raster + resolve on the GPU's own vertices: exact winners.
+      const iface::DepthRasterParams rp{pp.depth_width, pp.depth_height, pp.out_width, pp.out_height, 20, 0.03f, 0, 0};
+      const auto rr = ref::depthRaster(rp, gv);
+      const std::vector<std::uint32_t> gw = gpu.downloadWinners();
+      std::vector<float> gd(rr.depth.size());
+      engine::download(ctx, gpu.alignedDepth(), gd.data(), gd.size() * 4);
+      CHECK(gw == rr.winner);
+      int covered = 0;
+      for (std::size_t i = 0; i < gd.size(); ++i) {
+        covered += rr.depth[i] > 0;
+        CHECK(std::abs(gd[i] - rr.depth[i]) <= 1e-5f * rr.depth[i]);
+      }
+      if (dw > 2) CHECK(covered > static_cast<int>(gd.size()) / 4);  // the plane fills much of the view
     }
-    CHECK(validMismatch == 0);
-    // Raster + resolve on the GPU's own vertices: exact winners.
-    const iface::DepthRasterParams rp{pp.depth_width, pp.depth_height, pp.out_width, pp.out_height, 20, 0.03f, 0, 0};
-    const auto rr = ref::depthRaster(rp, gv);
-    std::vector<std::uint32_t> gw(rr.winner.size());
-    std::vector<float> gd(rr.depth.size());
-    engine::download(ctx, gpu.winners(), gw.data(), gw.size() * 4);
-    engine::download(ctx, gpu.alignedDepth(), gd.data(), gd.size() * 4);
-    CHECK(gw == rr.winner);
-    int covered = 0;
-    for (std::size_t i = 0; i < gd.size(); ++i) {
-      covered += rr.depth[i] > 0;
-      CHECK(std::abs(gd[i] - rr.depth[i]) <= 1e-5f * rr.depth[i]);
-    }
-    if (dw > 2) CHECK(covered > static_cast<int>(gd.size()) / 4);  // the plane fills much of the view
-  }
 }
 
 TEST_CASE("depth_warp: all-invalid depth, points behind the camera, nothing outside the image",
