@@ -9,6 +9,12 @@ layout(std430, set = 0, binding = SM_BIND_RAYS) readonly buffer RayBuf { vec2 ra
 layout(std430, set = 0, binding = SM_BIND_SX) writeonly buffer SxBuf { float sx[]; };
 layout(std430, set = 0, binding = SM_BIND_SY) writeonly buffer SyBuf { float sy[]; };
 layout(std430, set = 0, binding = SM_BIND_AREA) writeonly buffer AreaBuf { float area[]; };
+// The same buffers as quads of four pixels, for the quad walk (rows a multiple of 4 pixels long).
+layout(std430, set = 0, binding = SM_BIND_DEPTH) readonly buffer DepthQuads { vec4 depth_quads[]; };
+layout(std430, set = 0, binding = SM_BIND_RAYS) readonly buffer RayQuads { vec4 ray_quads[]; };  // 2 per quad
+layout(std430, set = 0, binding = SM_BIND_SX) writeonly buffer SxQuads { vec4 sx_quads[]; };
+layout(std430, set = 0, binding = SM_BIND_SY) writeonly buffer SyQuads { vec4 sy_quads[]; };
+layout(std430, set = 0, binding = SM_BIND_AREA) writeonly buffer AreaQuads { vec4 area_quads[]; };
 layout(push_constant) uniform Push { ScaleMapParams p; };
 
 // A pixel's differences reach step pixels either way, so the pixels k = step apart form lattices that need
@@ -41,42 +47,46 @@ Point read_point(int x, int y) {
 }
 
 // Difference over the pair (fwd, back) around the centre c: central when both are usable, one-sided when
-// one is; `ok` false when neither is.
-vec3 chord(bool use_f, bool use_b, vec3 f, vec3 b, vec3 c, float k, out bool ok) {
+// one is; `ok` false when neither is. Unscaled: the footprint takes the direction of the surface normal
+// from the point chords (their cross product), which their lengths do not change.
+vec3 chord(bool use_f, bool use_b, vec3 f, vec3 b, vec3 c, out bool ok) {
   ok = use_f || use_b;
-  return ((use_f ? f : c) - (use_b ? b : c)) / (use_f && use_b ? 2.0 * k : k);
+  return (use_f ? f : c) - (use_b ? b : c);
 }
-vec2 chord2(bool use_f, bool use_b, vec2 f, vec2 b, vec2 c, float k, out bool ok) {
+// The ray map's difference per pixel (for its Jacobian): over 2 k pixels when central, k when one-sided.
+vec2 chord2(bool use_f, bool use_b, vec2 f, vec2 b, vec2 c, float inv_k, out bool ok) {
   ok = use_f || use_b;
-  return ((use_f ? f : c) - (use_b ? b : c)) / (use_f && use_b ? 2.0 * k : k);
+  return ((use_f ? f : c) - (use_b ? b : c)) * (use_f && use_b ? 0.5 * inv_k : inv_k);
 }
 
 bool usable(Point n, float d, float tol) { return n.d > 0.0 && abs(n.d - d) <= tol; }
 vec3 point_of(Point n) { return n.d * vec3(n.ray, 1.0); }
 
-// The tilt-aware footprint of centre c from its neighbours k pixels away along x (xf, xb) and y (yf, yb).
-float footprint(Point c, Point xf, Point xb, Point yf, Point yb, float kf) {
+// The tilt-aware footprint of centre c from its neighbours k pixels away along x (xf, xb) and y (yf, yb);
+// inv_k = 1 / k.
+float footprint(Point c, Point xf, Point xb, Point yf, Point yb, float inv_k) {
   const float d = c.d;
   const float tol = p.edge_abs_mm + p.edge_rel * d;
   bool ok_u, ok_v;
   // The chords lie in the surface, so their cross product gives its normal without the finite-difference bias
-  // of their lengths; the footprint on that tangent plane is d² / (|n . (x, y, 1)| fx fy).
+  // of their lengths; the footprint on that tangent plane is d² / (|n . (x, y, 1)| / |n| fx fy), one
+  // division.
   const vec3 pc = point_of(c);
-  const vec3 du = chord(usable(xf, d, tol), usable(xb, d, tol), point_of(xf), point_of(xb), pc, kf, ok_u);
-  const vec3 dv = chord(usable(yf, d, tol), usable(yb, d, tol), point_of(yf), point_of(yb), pc, kf, ok_v);
+  const vec3 du = chord(usable(xf, d, tol), usable(xb, d, tol), point_of(xf), point_of(xb), pc, ok_u);
+  const vec3 dv = chord(usable(yf, d, tol), usable(yb, d, tol), point_of(yf), point_of(yb), pc, ok_v);
   const vec3 n = cross(du, dv);
   const float len = length(n);
-  const float cosr = abs(dot(n, vec3(c.ray, 1.0))) / len;
+  const float nr = abs(dot(n, vec3(c.ray, 1.0)));
   float a = nan_value();
-  if (ok_u && ok_v && len > 0.0 && cosr > 0.0) {
+  if (ok_u && ok_v && len > 0.0 && nr > 0.0) {
     if (p.distorted == 0u) {
-      a = d * d / (cosr * p.fx * p.fy);
+      a = d * d * len / (nr * p.fx * p.fy);
     } else {
       bool ok_ru, ok_rv;
-      const vec2 ru = chord2(!isnan(xf.ray.x), !isnan(xb.ray.x), xf.ray, xb.ray, c.ray, kf, ok_ru);
-      const vec2 rv = chord2(!isnan(yf.ray.x), !isnan(yb.ray.x), yf.ray, yb.ray, c.ray, kf, ok_rv);
+      const vec2 ru = chord2(!isnan(xf.ray.x), !isnan(xb.ray.x), xf.ray, xb.ray, c.ray, inv_k, ok_ru);
+      const vec2 rv = chord2(!isnan(yf.ray.x), !isnan(yb.ray.x), yf.ray, yb.ray, c.ray, inv_k, ok_rv);
       const float jac = ok_ru && ok_rv ? abs(ru.x * rv.y - ru.y * rv.x) : 0.0;
-      if (jac > 0.0) a = d * d * jac / cosr;
+      if (jac > 0.0) a = d * d * jac * len / nr;
     }
   }
   return a;
@@ -104,18 +114,18 @@ Point column(Row r, int c) {
   return Point(r.d[c], vec2(r.rx[c], r.ry[c]));
 }
 
-void write_pixel(int x, int y, Row above, Row row, Row below, int c, float kf) {
+void write_pixel(int x, int y, Row above, Row row, Row below, int c, float inv_k) {
   if (x >= int(p.width)) return;
   const uint i = uint(y) * p.width + uint(x);
   const Point centre = column(row, c);
   const bool valid = centre.d > 0.0 && !isnan(centre.ray.x);
-  const float a = footprint(centre, column(row, c + 1), column(row, c - 1), column(below, c), column(above, c), kf);
+  const float a = footprint(centre, column(row, c + 1), column(row, c - 1), column(below, c), column(above, c), inv_k);
   sx[i] = valid ? centre.d / p.fx : nan_value();
   sy[i] = valid ? centre.d / p.fy : nan_value();
   area[i] = valid ? a : nan_value();
 }
 
-void main() {
+void main_lattice() {
   const uint t = (gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
   const uint k = max(p.step, 1u);
   const uint lattice_cols = (p.width + k - 1u) / k, lattice_rows = (p.height + k - 1u) / k;
@@ -126,18 +136,80 @@ void main() {
   const int x0 = int(phase_x + (block % blocks_x) * COLS * k);  // pixel column of the block's first lattice column
   const int y0 = int(phase_y + (block / blocks_x) * ROWS * k);
   const int ki = int(k);
-  const float kf = float(k);
+  const float inv_k = 1.0 / float(k);
 
   Row above = read_row(x0, y0 - ki, ki), row = read_row(x0, y0, ki);
   for (uint r = 0u; r < ROWS; ++r) {
     const int y = y0 + int(r) * ki;
     if (y >= int(p.height)) break;
     const Row below = read_row(x0, y + ki, ki);
-    write_pixel(x0, y, above, row, below, 0, kf);
-    write_pixel(x0 + ki, y, above, row, below, 1, kf);
-    write_pixel(x0 + 2 * ki, y, above, row, below, 2, kf);
-    write_pixel(x0 + 3 * ki, y, above, row, below, 3, kf);
+    write_pixel(x0, y, above, row, below, 0, inv_k);
+    write_pixel(x0 + ki, y, above, row, below, 1, inv_k);
+    write_pixel(x0 + 2 * ki, y, above, row, below, 2, inv_k);
+    write_pixel(x0 + 3 * ki, y, above, row, below, 3, inv_k);
     above = row;
     row = below;
   }
+}
+
+// The quad walk, where rows and the step are multiples of 4 pixels (every real camera, and the pipeline's
+// step, scale::areaStep): each thread takes one column of quads (four pixels side by side) and walks down
+// SM_QUAD_ROWS rows of one lattice phase in y, step apart, holding the quad above, the quad and the quad
+// below; the neighbours step pixels either side along the row are the quads step / 4 either side. Every load
+// and store is a whole vec4: per four pixels about 10 loads and three stores, where the lattice walk makes
+// about 30 scalar ones (lavapipe pays per load and store instruction, not per byte).
+struct Quad {
+  vec4 d, rx, ry;
+};
+
+// The quad at quad column qx of row y; d = 0 and NaN rays outside the image (the load always in bounds).
+Quad read_quad(int qx, int y) {
+  const int quads_per_row = int(p.width) / 4;
+  const bool inside = qx >= 0 && y >= 0 && qx < quads_per_row && y < int(p.height);
+  const uint q = inside ? uint(y * quads_per_row + qx) : 0u;
+  const vec4 d = depth_quads[q], r01 = ray_quads[2u * q], r23 = ray_quads[2u * q + 1u];
+  const vec4 nan4 = vec4(nan_value());
+  return Quad(inside ? d : vec4(0.0), inside ? vec4(r01.x, r01.z, r23.x, r23.z) : nan4,
+              inside ? vec4(r01.y, r01.w, r23.y, r23.w) : nan4);
+}
+
+Point quad_point(Quad q, int j) { return Point(q.d[j], vec2(q.rx[j], q.ry[j])); }
+
+void main_quads() {
+  const uint t = (gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
+  const uint k = max(p.step, 1u);
+  const uint quads_per_row = p.width / 4u;
+  const uint blocks_y = ((p.height + k - 1u) / k + SM_QUAD_ROWS - 1u) / SM_QUAD_ROWS;
+  if (t >= quads_per_row * k * blocks_y) return;
+  // Once per thread: its quad column (fastest, so a subgroup reads consecutive quads), phase and block.
+  const uint qx = t % quads_per_row, rest = t / quads_per_row;
+  const int ki = int(k);
+  const float inv_k = 1.0 / float(k);
+  const int y0 = int(rest % k + (rest / k) * SM_QUAD_ROWS * k);
+  Quad above = read_quad(int(qx), y0 - ki), row = read_quad(int(qx), y0);
+  for (uint r = 0u; r < SM_QUAD_ROWS; ++r) {
+    const int y = y0 + int(r) * ki;
+    if (y >= int(p.height)) break;
+    const Quad below = read_quad(int(qx), y + ki);
+    const Quad right = read_quad(int(qx) + ki / 4, y), left = read_quad(int(qx) - ki / 4, y);
+    vec4 a;
+    for (int j = 0; j < 4; ++j)
+      a[j] = footprint(quad_point(row, j), quad_point(right, j), quad_point(left, j), quad_point(below, j),
+                       quad_point(above, j), inv_k);
+    const bvec4 valid = equal(uvec4(greaterThan(row.d, vec4(0.0))) & uvec4(not(isnan(row.rx))), uvec4(1u));
+    const uint q = uint(y) * quads_per_row + qx;
+    const vec4 nan4 = vec4(nan_value());
+    sx_quads[q] = mix(nan4, row.d / p.fx, valid);
+    sy_quads[q] = mix(nan4, row.d / p.fy, valid);
+    area_quads[q] = mix(nan4, a, valid);
+    above = row;
+    row = below;
+  }
+}
+
+void main() {
+  if (p.quads != 0u)
+    main_quads();
+  else
+    main_lattice();
 }

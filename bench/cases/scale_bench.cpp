@@ -60,7 +60,7 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
              10,
              edgeRel,
              0,
-             static_cast<std::uint32_t>(std::round(s->sensor.rgb.fx / s->sensor.depth.fx)),
+             scale::areaStep(s->sensor.rgb.fx / s->sensor.depth.fx),
              s->sensor.rgb.hasDistortion() ? 1u : 0u};
     s->warp = std::make_unique<engine::DepthWarp>(ctx);
     s->map = std::make_unique<engine::ScaleMap>(ctx);
@@ -139,29 +139,40 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
     };
     out.push_back(std::move(warp));
 
-    Case map;
-    map.kernel = "scale_map";
-    map.size = std::to_string(w) + "x" + std::to_string(h);
-    map.bytes = pixels * (4.0 + 8 + 12);  // must move: depth and rays read once, three outputs written
-    map.verify = [s, &ctx, pixels] {
-      s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, s->sp);
-      const auto r = ref::scaleMap(s->sp, s->refDepth, s->rgbRays);
-      std::vector<float> area(pixels);
-      engine::download(ctx, s->map->area(), area.data(), pixels * 4);
-      for (std::size_t i = 0; i < pixels; ++i)
-        if (std::isnan(area[i]) != std::isnan(r.area[i]) ||
-            (!std::isnan(r.area[i]) && std::abs(area[i] - r.area[i]) > 1e-4f * r.area[i]))
-          return std::string("area differs");
-      return std::string();
-    };
-    map.gpu = [s] {
-      Timing t;
-      t.wallNs = timeNs([&] { s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, s->sp); });
-      t.gpuNs = s->map->lastGpuNs();
-      return t;
-    };
-    map.reference = [s] { return timeNs([&] { ref::scaleMap(s->sp, s->refDepth, s->rgbRays); }); };
-    out.push_back(std::move(map));
+    // At the pipeline's own step (scale::areaStep: whole quads), and at a step 2 pixels longer (a user's
+    // --area-step that is not a multiple of 4 takes the lattice walk).
+    for (const std::uint32_t step : {s->sp.step, s->sp.step + 2}) {
+      iface::ScaleMapParams sp = s->sp;
+      sp.step = step;
+      Case map;
+      map.kernel = "scale_map";
+      map.size = std::to_string(w) + "x" + std::to_string(h) + " step " + std::to_string(step);
+      map.bytes = pixels * (4.0 + 8 + 12);  // must move: depth and rays read once, three outputs written
+      map.verify = [s, sp, &ctx, pixels] {
+        s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, sp);
+        const auto r = ref::scaleMap(sp, s->refDepth, s->rgbRays);
+        std::vector<float> area(pixels), sx(pixels);
+        engine::download(ctx, s->map->area(), area.data(), pixels * 4);
+        engine::download(ctx, s->map->sx(), sx.data(), pixels * 4);
+        for (std::size_t i = 0; i < pixels; ++i) {
+          if (std::isnan(area[i]) != std::isnan(r.area[i]) ||
+              (!std::isnan(r.area[i]) && std::abs(area[i] - r.area[i]) > 1e-4f * r.area[i]))
+            return std::string("area differs");
+          if (std::isnan(sx[i]) != std::isnan(r.sx[i]) ||
+              (!std::isnan(r.sx[i]) && std::abs(sx[i] - r.sx[i]) > 1e-6f * r.sx[i]))
+            return std::string("sx differs");
+        }
+        return std::string();
+      };
+      map.gpu = [s, sp] {
+        Timing t;
+        t.wallNs = timeNs([&] { s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, sp); });
+        t.gpuNs = s->map->lastGpuNs();
+        return t;
+      };
+      map.reference = [s, sp] { return timeNs([&] { ref::scaleMap(sp, s->refDepth, s->rgbRays); }); };
+      out.push_back(std::move(map));
+    }
   }
   return out;
 }

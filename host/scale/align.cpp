@@ -3,7 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-
 namespace dm::scale {
 
 using iface::vec2;
@@ -19,6 +18,13 @@ std::vector<vec2> rayMap(const geom::Camera& cam) {
           r ? vec2{static_cast<float>(r->x()), static_cast<float>(r->y())} : vec2{NAN, NAN};
     }
   return out;
+}
+
+std::uint32_t areaStep(double depthPx) {
+  // Over one depth pixel, the depth noise of a ToF sensor tilts the normals by ~10 degrees at random, and
+  // 1/cos inflates the area by ~2 % (measured at 600 mm with the Femto Bolt-like noise); the bias falls with
+  // the square of the baseline. Four depth pixels; 4 * round rather than round(4 *) keeps it whole quads.
+  return 4u * static_cast<std::uint32_t>(std::max(1.0, std::round(depthPx)));
 }
 
 iface::DepthProjectParams projectParams(const geom::Camera& d, const geom::Camera& o, const geom::Pose& T,
@@ -77,12 +83,8 @@ Aligner::Aligner(Backend& backend, const geom::Camera& depth, const geom::Camera
   params_.project = projectParams(depth, out_, depthToRgb, depthScaleMm);
   params_.edgeAbsMm = o.edgeAbsMm;
   params_.edgeRel = o.edgeRel;
-  // Difference baseline: four depth pixels, in output pixels. Over one, the depth noise of a ToF sensor tilts
-  // the normals by ~10 degrees at random, and 1/cos inflates the area by ~2 % (measured at 600 mm with the
-  // Femto Bolt-like noise); the bias falls with the square of the baseline.
   const double depthPx = std::max(1.0, out_.fx / depth.fx);
-  const std::uint32_t step =
-      o.areaStep > 0 ? o.areaStep : static_cast<std::uint32_t>(std::max(1.0, std::round(4 * depthPx)));
+  const std::uint32_t step = o.areaStep > 0 ? o.areaStep : areaStep(depthPx);
   // A neighbour `step` pixels away on a surface at the steepest accepted incidence differs in depth in
   // proportion to the baseline: the relative edge margin grows with it.
   const float scaleEdgeRel = o.edgeRel * static_cast<float>(std::max(1.0, step / depthPx));

@@ -7,12 +7,11 @@
 #include <span>
 #include <vector>
 
+#include "core/backend.h"
 #include "geom/camera.h"
 #include "geom/pose.h"
 #include "iface/depth_warp.h"
 #include "iface/scale_map.h"
-
-#include "core/backend.h"
 
 namespace dm::scale {
 
@@ -20,6 +19,10 @@ namespace dm::scale {
 std::vector<iface::vec2> rayMap(const geom::Camera& cam);
 iface::DepthProjectParams projectParams(const geom::Camera& depth, const geom::Camera& out,
                                         const geom::Pose& depthToRgb, double depthScaleMm);
+
+// The footprint-area difference baseline in output pixels: four depth pixels (`depthPx` output pixels each),
+// in whole depth pixels, so always a multiple of 4 (scale_map then reads its neighbours as whole quads).
+std::uint32_t areaStep(double depthPx);
 
 struct AlignOptions {
   double outScale = 1.0;       // output resolution relative to the RGB image: 1, 1/2, 1/4, ...
@@ -37,7 +40,8 @@ struct AlignedFrame {
 
 // sx = d / fx and sy = d / fy where the depth is valid and the pixel has a ray (NaN elsewhere): exactly what
 // scale_map writes (one float division), so the maps need not be stored or moved.
-AlignedFrame withScales(int width, int height, DepthAndArea maps, float fx, float fy, std::span<const iface::vec2> rays);
+AlignedFrame withScales(int width, int height, DepthAndArea maps, float fx, float fy,
+                        std::span<const iface::vec2> rays);
 
 class Aligner {
  public:

@@ -21,9 +21,11 @@ DM_CONST uint SM_BIND_AREA = 4u;   // float[W*H]
 DM_CONST uint SM_BINDING_COUNT = 5u;
 DM_CONST uint SM_LOCAL_SIZE_DEFAULT = 128u;
 // Each thread computes a block of one lattice of pixels `step` apart (see scale_map.comp): this many
-// lattice columns (the shader's row is written for 4) by rows.
+// lattice columns (the shader's row is written for 4) by rows. Where the width is a multiple of 4 it walks
+// one column of quads instead, down SM_BLOCK_ROWS rows of a lattice phase in y.
 DM_CONST uint SM_BLOCK_COLS = 4u;
 DM_CONST uint SM_BLOCK_ROWS = 16u;
+DM_CONST uint SM_QUAD_ROWS = 4u;  // rows of one lattice phase in y a quad-walk thread takes
 
 struct ScaleMapParams {
   uint width, height;
@@ -34,10 +36,11 @@ struct ScaleMapParams {
   uint step;  // differences over +-step pixels (>= 1): a baseline spanning the depth camera's
               // pixel keeps its quantization out of the surface's tilt
   uint distorted;  // 0: pinhole rays (|J| = 1 / (fx fy) exactly); 1: |J| from the ray map
+  uint quads;      // set by the engine: 1 walks quads of 4 pixels (width a multiple of 4), 0 the lattice
 };
 DM_IFACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(dm::iface::ScaleMapParams) == 36);
+static_assert(sizeof(dm::iface::ScaleMapParams) == 40);
 #endif
 #endif

@@ -149,11 +149,14 @@ TEST_CASE("scale_map matches its reference", "[kernels][scale_map]") {
   std::mt19937 rng(5);
   std::uniform_real_distribution<float> u(0, 1);
   // Steps that divide the sides and do not, and one wider than the small images: the kernel works on
-  // lattices of pixels `step` apart, in blocks, so partial blocks and phases with fewer columns occur.
+  // lattices of pixels `step` apart, in blocks, so partial blocks and phases with fewer columns occur. Widths
+  // and steps that are multiples of 4 take the quad walk (one a single quad wide, one with a step wider
+  // than the image, row counts that leave a partial block).
   for (auto [w, h, distorted, step] :
        {std::tuple{1, 1, 0u, 2u}, std::tuple{13, 7, 0u, 2u}, std::tuple{321, 203, 0u, 1u}, std::tuple{13, 7, 1u, 2u},
         std::tuple{321, 203, 1u, 1u}, std::tuple{13, 7, 0u, 18u}, std::tuple{321, 203, 1u, 5u},
-        std::tuple{322, 97, 0u, 18u}, std::tuple{64, 64, 1u, 4u}}) {
+        std::tuple{322, 97, 0u, 18u}, std::tuple{64, 64, 1u, 4u}, std::tuple{320, 203, 0u, 4u},
+        std::tuple{324, 97, 1u, 12u}, std::tuple{16, 9, 0u, 20u}, std::tuple{4, 1, 1u, 8u}}) {
     geom::Camera cam = geom::Camera::fromFov(w, h, 70, 50);
     if (distorted) cam.dist = {-0.12, 0.05, 0.001, -0.002, 0, 0, 0, 0};
     auto rays = scale::rayMap(cam);
