@@ -8,6 +8,7 @@
 #include "copy.spv.h"
 #include "depth_warp_project.spv.h"
 #include "depth_warp_raster.spv.h"
+#include "depth_warp_raster64.spv.h"
 #include "depth_warp_resolve.spv.h"
 #include "project_vote.spv.h"
 #include "scale_map.spv.h"
@@ -27,6 +28,7 @@ std::string kernelsFingerprint() {
   add(copy_spirv);
   add(depth_warp_project_spirv);
   add(depth_warp_raster_spirv);
+  add(depth_warp_raster64_spirv);
   add(depth_warp_resolve_spirv);
   add(project_vote_spirv);
   add(scale_map_spirv);
