@@ -31,10 +31,15 @@ bool in_track(uint first, uint last, uint view) {
   return false;
 }
 
-// One (point, view) pair: the point's counts get this view's observation and hits.
-void vote(uint i, ViewRecord v) {
+// One (point, view) pair: the point's counts get this view's observation and hits. `may_track`: the task
+// has a tracked point (uniform over the group; where it is false, two loads per pair are saved).
+void vote(uint i, ViewRecord v, bool may_track) {
   const vec3 x = points[i].xyz;
-  const uint t0 = track_offsets[i], t1 = track_offsets[i + 1u];
+  uint t0 = 0u, t1 = 0u;
+  if (may_track) {  // a branch, not a select: the loads are skipped
+    t0 = track_offsets[i];
+    t1 = track_offsets[i + 1u];
+  }
   const bool tracked = t1 > t0;
   if (tracked && !in_track(t0, t1, v.global_index)) return;
   precise const vec3 q = vec3(dot(v.r0.xyz, x) + v.r0.w, dot(v.r1.xyz, x) + v.r1.w, dot(v.r2.xyz, x) + v.r2.w);
@@ -66,5 +71,7 @@ void main() {
   if (t >= p.task_count) return;
   const VoteTask task = tasks[t];
   const ViewRecord v = views[task.view];
-  for (uint k = gl_LocalInvocationID.x; k < task.count; k += gl_WorkGroupSize.x) vote(task.first + k - p.point_base, v);
+  const bool may_track = task.tracked != 0u;
+  for (uint k = gl_LocalInvocationID.x; k < task.count; k += gl_WorkGroupSize.x)
+    vote(task.first + k - p.point_base, v, may_track);
 }

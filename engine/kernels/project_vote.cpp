@@ -30,6 +30,7 @@ void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::u
   if (!points.empty() && offsets.back() > views.size())
     throw EngineError("project_vote: track offsets overrun the track views");
   points_ = points.size();
+  offsets_.assign(offsets.begin(), offsets.end());
   pointBuf_ = deviceBufferFrom(ctx_, points, "vote-points");
   offsetBuf_ = deviceBufferFrom(ctx_, offsets, "vote-track-offsets");
   trackBuf_ = deviceBufferFrom(ctx_, views, "vote-track-views");
@@ -41,16 +42,18 @@ void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::u
 }
 
 std::vector<VoteTask> splitTasks(std::span<const VoteTask> tasks, std::span<const Chunk> chunks, std::uint64_t padTo,
-                                 std::vector<TaskChunk>& layout) {
+                                 std::span<const std::uint32_t> trackOffsets, std::vector<TaskChunk>& layout) {
   std::vector<VoteTask> out;
   layout.clear();
   for (const Chunk& c : chunks) {
     TaskChunk tc{c.first, c.count, out.size(), 0};
     const std::uint64_t end = c.first + c.count;
     for (const VoteTask& t : tasks) {
-      const std::uint64_t a = std::max<std::uint64_t>(t.first, c.first), b = std::min<std::uint64_t>(t.first + t.count, end);
+      const std::uint64_t a = std::max<std::uint64_t>(t.first, c.first),
+                          b = std::min<std::uint64_t>(t.first + t.count, end);
       if (a >= b) continue;
-      out.push_back({t.view, static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a), 0});
+      out.push_back({t.view, static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b - a),
+                     trackOffsets[a] != trackOffsets[b] ? 1u : 0u});
       ++tc.tasks;
     }
     while ((out.size() - tc.firstTask) % padTo) out.push_back({0, static_cast<std::uint32_t>(c.first), 0, 0});
@@ -72,8 +75,8 @@ void ProjectVote::addBatch(std::span<const ViewRecord> views, std::span<const st
   std::uint64_t granule = 1;
   for (std::uint64_t bytes : {16ull, 4ull, 4ull * PV_COUNTS}) granule = lcm64(granule, align / std::gcd(align, bytes));
   std::vector<TaskChunk> layout;
-  const std::vector<VoteTask> packed =
-      splitTasks(tasks, chunks(points_, 4ull * PV_COUNTS, granule, lim), align / std::gcd(align, std::uint64_t(16)), layout);
+  const std::vector<VoteTask> packed = splitTasks(tasks, chunks(points_, 4ull * PV_COUNTS, granule, lim),
+                                                  align / std::gcd(align, std::uint64_t(16)), offsets_, layout);
   Buffer viewBuf = deviceBufferFrom(ctx_, views, "vote-views");
   Buffer maskBuf = deviceBufferFrom(ctx_, masks, "vote-masks");
   Buffer depthBuf = deviceBufferFrom(ctx_, depths, "vote-depths");

@@ -33,17 +33,21 @@ class ProjectVote {
   std::uint32_t local_;
   Pipeline pipeline_;
   std::uint64_t points_ = 0;
+  std::vector<std::uint32_t> offsets_;  // the track offsets, for the tasks' tracked flags
   Buffer pointBuf_, offsetBuf_, trackBuf_, countBuf_;
   double gpuNs_ = 0;
 };
 
 // The tasks of each chunk of points, each chunk's list padded with empty tasks to a multiple of
-// `padTo` tasks (so every list starts at an aligned binding offset in one buffer). Exposed for the tests.
+// `padTo` tasks (so every list starts at an aligned binding offset in one buffer). Each task's `tracked` is
+// set from the points' CSR track offsets: 0 where none of its points has a track (the offsets at its two
+// ends are equal), so the kernel reads no offsets for it. Exposed for the tests.
 struct TaskChunk {
-  std::uint64_t firstPoint = 0, points = 0;   // the chunk
-  std::uint64_t firstTask = 0, tasks = 0;     // its tasks in the packed list (tasks counts real ones only)
+  std::uint64_t firstPoint = 0, points = 0;  // the chunk
+  std::uint64_t firstTask = 0, tasks = 0;    // its tasks in the packed list (tasks counts real ones only)
 };
 std::vector<iface::VoteTask> splitTasks(std::span<const iface::VoteTask> tasks, std::span<const struct Chunk> chunks,
-                                        std::uint64_t padTo, std::vector<TaskChunk>& layout);
+                                        std::uint64_t padTo, std::span<const std::uint32_t> trackOffsets,
+                                        std::vector<TaskChunk>& layout);
 
 }  // namespace dm::engine

@@ -48,7 +48,7 @@ struct VoteTask {
   uint view;   // index into the batch's ViewRecords
   uint first;  // first point (index into the whole point array)
   uint count;  // points; 0 is a no-op (padding)
-  uint pad;
+  uint tracked;  // set by the engine: 0 when none of the task's points has a track (no offsets read)
 };
 
 struct ProjectVoteParams {
