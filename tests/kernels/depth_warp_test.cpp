@@ -86,7 +86,8 @@ TEST_CASE("depth_warp matches its reference: projection within tolerance, winner
       const auto rv = ref::depthProject(pp, c.image, rays);
       INFO("seed " << seed << " depth " << dw << "x" << dh << " -> " << rw << "x" << rh << ", raster in "
                    << (gpu.lastOnePass() ? "one 64-bit pass" : "two passes"));
-      CHECK(gpu.lastOnePass() == (ctxp == &test::gpu() && ctx.limits().bufferInt64Atomics));
+      CHECK(gpu.lastOnePass() == (ctxp == &test::gpu() && ctx.limits().bufferInt64Atomics &&
+                                  std::uint64_t(rw) * rh * 8 <= ctx.limits().maxStorageBufferRange));
       int validMismatch = 0;
       for (std::size_t i = 0; i < rv.size(); ++i) {
         if ((gv[i].w != 0) != (rv[i].w != 0)) {
