@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/rgbd.hpp>
@@ -86,10 +87,13 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
       s->refDepth = rr.depth;
       return std::string();
     };
-    warp.gpu = [s, edgeRel] {
+    // Each pass's device time, per repetition, for the figures (the median of each).
+    auto passNs = std::make_shared<std::map<std::string, std::vector<double>>>();
+    warp.gpu = [s, edgeRel, passNs] {
       Timing t;
       t.wallNs = timeNs([&] { s->warp->run(s->depth, s->depthRaysGpu, s->pp, 10, edgeRel); });
       t.gpuNs = s->warp->lastGpuNs();
+      for (const auto& k : s->warp->lastTimings()) (*passNs)[k.label].push_back(k.ns);
       return t;
     };
     warp.reference = [s, edgeRel] {
@@ -126,16 +130,21 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
     };
     // Coverage: the fraction of RGB pixels given a depth, by depth_warp and by registerDepth (with and without
     // its 2x2 dilation).
-    warp.figures = [s, cvInputs, registered, pixels, w, h] {
+    warp.figures = [s, cvInputs, registered, pixels, w, h, passNs] {
       const double ours =
           double(std::count_if(s->refDepth.begin(), s->refDepth.end(), [](float d) { return d > 0; })) / pixels;
       const auto& [kd, kr, dist, rt, depth] = *cvInputs;
       cv::Mat dilated;
       cv::rgbd::registerDepth(kd, kr, dist, rt, depth, cv::Size(w, h), dilated, true);
-      return std::vector<std::pair<std::string, double>>{
+      std::vector<std::pair<std::string, double>> f{
           {"coverage", ours},
           {"registerDepth_coverage", double(cv::countNonZero(*registered)) / pixels},
           {"registerDepth_dilated_coverage", double(cv::countNonZero(dilated)) / pixels}};
+      for (auto& [label, ns] : *passNs) {  // e.g. depth_warp_raster64_ms
+        std::sort(ns.begin(), ns.end());
+        f.emplace_back(label + "_ms", ns[ns.size() / 2] * 1e-6);
+      }
+      return f;
     };
     out.push_back(std::move(warp));
 

@@ -112,6 +112,7 @@ void DepthWarp::run(std::span<const std::uint16_t> depth, const Buffer& rays, co
   recordRaster(rec, verts_, rp);
   rec.submitAndWait();
   lastGpuNs_ = rec.gpuNs();
+  lastTimings_ = rec.timings();
 }
 
 void DepthWarp::rasterize(const Buffer& vertices, std::uint32_t dw, std::uint32_t dh, std::uint32_t ow,
@@ -122,6 +123,7 @@ void DepthWarp::rasterize(const Buffer& vertices, std::uint32_t dw, std::uint32_
   recordRaster(rec, vertices, {dw, dh, ow, oh, edgeAbsMm, edgeRel, 0, 0});
   rec.submitAndWait();
   lastGpuNs_ = rec.gpuNs();
+  lastTimings_ = rec.timings();
 }
 
 }  // namespace dm::engine

@@ -10,6 +10,7 @@
 
 #include "engine/buffer.h"
 #include "engine/pipeline.h"
+#include "engine/recorder.h"
 #include "iface/depth_warp.h"
 
 namespace dm::engine {
@@ -33,6 +34,8 @@ class DepthWarp {
   bool lastOnePass() const { return lastWide_; }            // the last raster was raster64's one pass
   const Buffer& alignedDepth() const { return depthOut_; }  // float per output pixel, mm, 0 = invalid
   double lastGpuNs() const { return lastGpuNs_; }
+  // The last run's dispatches, each timed (project, raster pass or passes, resolve), for the bench.
+  const std::vector<KernelTiming>& lastTimings() const { return lastTimings_; }
 
  private:
   void ensure(Buffer& b, VkDeviceSize bytes, const char* name);
@@ -44,6 +47,7 @@ class DepthWarp {
   std::optional<Pipeline> raster64_;  // where the device has 64-bit buffer atomics
   Buffer depthIn_, verts_, keys_, planes_, winner_, depthOut_;
   double lastGpuNs_ = 0;
+  std::vector<KernelTiming> lastTimings_;
   bool lastWide_ = false;
   std::uint64_t lastPixels_ = 0;
 };
