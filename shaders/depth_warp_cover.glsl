@@ -21,9 +21,7 @@ void raster_triangle(Tri tri, uint out_w, uint t) {
     ivec3 e = row_e;
     uint px = row_px;
     for (int x = tri.x0; x <= tri.x1; ++x, e += step_x, ++px) {
-      if ((e.x > 0 || (e.x == 0 && owns.x)) && (e.y > 0 || (e.y == 0 && owns.y)) &&
-          (e.z > 0 || (e.z == 0 && owns.z)))
-        covered_pixel(px, tri.key, t);
+      if (covers(e.x, owns.x) && covers(e.y, owns.y) && covers(e.z, owns.z)) covered_pixel(px, tri.key, t);
     }
   }
 }

@@ -24,11 +24,7 @@ void main() {
   const uint pixels = p.out_width * p.out_height;
   const uint first = quad * 4u;
   if (first >= pixels) return;
-  // The quad's row from a float reciprocal, corrected to the exact quotient (rows are below 2^16).
-  uint y = uint(float(first) / float(p.out_width));
-  if (y * p.out_width > first) --y;
-  else if ((y + 1u) * p.out_width <= first) ++y;
-  const uint x = first - y * p.out_width;
+  const uint y = row_quotient(first, p.out_width), x = first - y * p.out_width;
   // The quad's four pixels: columns x..x+3, wrapping to the next row where the width is not a multiple of 4.
   uvec4 cols = uvec4(x) + uvec4(0u, 1u, 2u, 3u), rows = uvec4(y);
   const bvec4 wrap = greaterThanEqual(cols, uvec4(p.out_width));

@@ -1,15 +1,21 @@
 // Triangle setup shared by depth_warp_raster, depth_warp_raster64 and depth_warp_resolve (mirrored in
 // kernels-ref/depth_warp.cpp).
+
+// n / d for a quotient below 2^16 (an image row): a float division, corrected to the exact quotient (the float
+// estimate is off by at most one there). Lavapipe divides integers lane by lane.
+uint row_quotient(uint n, uint d) {
+  uint q = uint(float(n) / float(d));
+  if (q * d > n) --q;
+  else if ((q + 1u) * d <= n) ++q;
+  return q;
+}
+
 // Triangle t of a depth image w pixels wide: quad q = t / 2 at (q % (w-1), q / (w-1)); half 0 is
 // (p00, p10, p11), half 1 is (p00, p11, p01).
 uvec3 triangle_vertices(uint t, uint w) {
   const uint q = t >> 1u;
-  // q / (w-1) through a float reciprocal, corrected to the exact quotient: the quotient is a quad row (below
-  // 2^16), so the float estimate is off by at most one. Lavapipe divides integers lane by lane.
   const uint d = w - 1u;
-  uint row = uint(float(q) / float(d));
-  if (row * d > q) --row;
-  else if ((row + 1u) * d <= q) ++row;
+  const uint row = row_quotient(q, d);  // the quad's row
   const uint p00 = row * w + (q - row * d);
   return (t & 1u) == 0u ? uvec3(p00, p00 + 1u, p00 + w + 1u) : uvec3(p00, p00 + w + 1u, p00 + w);
 }
@@ -23,7 +29,8 @@ int edge(ivec2 a, ivec2 b, ivec2 p) { return (b.x - a.x) * (p.y - a.y) - (b.y - 
 // right horizontally. The neighbour sharing the edge runs it the other way, so exactly one of them takes it.
 bool owns_edge(ivec2 a, ivec2 b) { return (b.y - a.y) < 0 || ((b.y - a.y) == 0 && (b.x - a.x) > 0); }
 
-bool covers(int w, ivec2 a, ivec2 b) { return w > 0 || (w == 0 && owns_edge(a, b)); }
+// Edge value w covers the pixel centre: inside, or on the edge and the edge owns its ties (owns_edge).
+bool covers(int w, bool owns) { return w > 0 || (w == 0 && owns); }
 
 // A triangle ready to raster: its snapped corners relative to `lo` (counter-clockwise), the pixel centres of
 // its box clamped to the image, and its key (the bits of its nearest vertex depth: positive floats order as
