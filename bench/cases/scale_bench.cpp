@@ -140,10 +140,8 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
           {"coverage", ours},
           {"registerDepth_coverage", double(cv::countNonZero(*registered)) / pixels},
           {"registerDepth_dilated_coverage", double(cv::countNonZero(dilated)) / pixels}};
-      for (auto& [label, ns] : *passNs) {  // e.g. depth_warp_raster64_ms
-        std::sort(ns.begin(), ns.end());
-        f.emplace_back(label + "_ms", ns[ns.size() / 2] * 1e-6);
-      }
+      for (const auto& [label, ns] : *passNs)
+        f.emplace_back(label + "_ms", median(ns) * 1e-6);  // e.g. depth_warp_raster64_ms
       return f;
     };
     out.push_back(std::move(warp));
@@ -163,13 +161,13 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
         std::vector<float> area(pixels), sx(pixels);
         engine::download(ctx, s->map->area(), area.data(), pixels * 4);
         engine::download(ctx, s->map->sx(), sx.data(), pixels * 4);
+        // The same NaN pattern, and values within `rel` of the reference's.
+        auto agrees = [](float got, float want, float rel) {
+          return std::isnan(got) == std::isnan(want) && (std::isnan(want) || std::abs(got - want) <= rel * want);
+        };
         for (std::size_t i = 0; i < pixels; ++i) {
-          if (std::isnan(area[i]) != std::isnan(r.area[i]) ||
-              (!std::isnan(r.area[i]) && std::abs(area[i] - r.area[i]) > 1e-4f * r.area[i]))
-            return std::string("area differs");
-          if (std::isnan(sx[i]) != std::isnan(r.sx[i]) ||
-              (!std::isnan(r.sx[i]) && std::abs(sx[i] - r.sx[i]) > 1e-6f * r.sx[i]))
-            return std::string("sx differs");
+          if (!agrees(area[i], r.area[i], 1e-4f)) return std::string("area differs");
+          if (!agrees(sx[i], r.sx[i], 1e-6f)) return std::string("sx differs");
         }
         return std::string();
       };
