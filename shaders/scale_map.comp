@@ -153,11 +153,14 @@ void main_lattice() {
 }
 
 // The quad walk, where rows and the step are multiples of 4 pixels (every real camera, and the pipeline's
-// step, scale::areaStep): each thread takes one column of quads (four pixels side by side) and walks down
-// SM_QUAD_ROWS rows of one lattice phase in y, step apart, holding the quad above, the quad and the quad
-// below; the neighbours step pixels either side along the row are the quads step / 4 either side. Every load
-// and store is a whole vec4: per four pixels about 10 loads and three stores, where the lattice walk makes
-// about 30 scalar ones (lavapipe pays per load and store instruction, not per byte).
+// step, scale::areaStep): the lattice walk above with quads (four pixels side by side) for pixels. The quads
+// step / 4 apart form lattices that need nothing from one another; each thread takes a block of one,
+// SM_QUAD_COLS quad columns by SM_QUAD_ROWS rows, and walks it row by row holding the quads above, the row's
+// with a quad either side, and the quads below. Every load and store is a whole vec4 (lavapipe pays per load
+// and store instruction, not per byte): per quad about 5 + 24 / SM_QUAD_ROWS loads and three stores, where
+// one column of quads per thread made 10.5 loads (each row's neighbours are other threads' quads) and the
+// lattice walk about 30 scalar ones. Consecutive threads take consecutive phases, so a subgroup reads
+// consecutive quads where step / 4 >= its size.
 struct Quad {
   vec4 d, rx, ry;
 };
@@ -175,33 +178,54 @@ Quad read_quad(int qx, int y) {
 
 Point quad_point(Quad q, int j) { return Point(q.d[j], vec2(q.rx[j], q.ry[j])); }
 
+const int QCOLS = int(SM_QUAD_COLS);
+
+void write_quad(int qx, int y, Quad above, Quad row, Quad below, Quad right, Quad left, float inv_k) {
+  vec4 a;
+  for (int j = 0; j < 4; ++j)
+    a[j] = footprint(quad_point(row, j), quad_point(right, j), quad_point(left, j), quad_point(below, j),
+                     quad_point(above, j), inv_k);
+  const bvec4 valid = equal(uvec4(greaterThan(row.d, vec4(0.0))) & uvec4(not(isnan(row.rx))), uvec4(1u));
+  const uint q = uint(y) * (p.width / 4u) + uint(qx);
+  const vec4 nan4 = vec4(nan_value());
+  sx_quads[q] = mix(nan4, row.d / p.fx, valid);
+  sy_quads[q] = mix(nan4, row.d / p.fy, valid);
+  area_quads[q] = mix(nan4, a, valid);
+}
+
 void main_quads() {
   const uint t = (gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
-  const uint k = max(p.step, 1u);
+  const uint k = max(p.step, 4u), kq = k / 4u;
   const uint quads_per_row = p.width / 4u;
+  const uint blocks_x = ((quads_per_row + kq - 1u) / kq + SM_QUAD_COLS - 1u) / SM_QUAD_COLS;
   const uint blocks_y = ((p.height + k - 1u) / k + SM_QUAD_ROWS - 1u) / SM_QUAD_ROWS;
-  if (t >= quads_per_row * k * blocks_y) return;
-  // Once per thread: its quad column (fastest, so a subgroup reads consecutive quads), phase and block.
-  const uint qx = t % quads_per_row, rest = t / quads_per_row;
-  const int ki = int(k);
+  if (t >= kq * k * blocks_x * blocks_y) return;
+  // Once per thread: its phase in quads along the row (fastest), block along the row, phase in y, block in y:
+  // a work group's threads read a few long runs of their rows.
+  const uint phase_q = t % kq, rest = t / kq;
+  const uint bx = rest % blocks_x, rest2 = rest / blocks_x;
+  const uint phase_y = rest2 % k, by = rest2 / k;
+  const int q0 = int(phase_q + bx * SM_QUAD_COLS * kq);  // quad column of the block's first lattice column
+  const int y0 = int(phase_y + by * SM_QUAD_ROWS * k);
+  const int ki = int(k), kqi = int(kq);
   const float inv_k = 1.0 / float(k);
-  const int y0 = int(rest % k + (rest / k) * SM_QUAD_ROWS * k);
-  Quad above = read_quad(int(qx), y0 - ki), row = read_quad(int(qx), y0);
+  Quad above[QCOLS], row[QCOLS];
+  for (int c = 0; c < QCOLS; ++c) {
+    above[c] = read_quad(q0 + c * kqi, y0 - ki);
+    row[c] = read_quad(q0 + c * kqi, y0);
+  }
   for (uint r = 0u; r < SM_QUAD_ROWS; ++r) {
     const int y = y0 + int(r) * ki;
     if (y >= int(p.height)) break;
-    const Quad below = read_quad(int(qx), y + ki);
-    const Quad right = read_quad(int(qx) + ki / 4, y), left = read_quad(int(qx) - ki / 4, y);
-    vec4 a;
-    for (int j = 0; j < 4; ++j)
-      a[j] = footprint(quad_point(row, j), quad_point(right, j), quad_point(left, j), quad_point(below, j),
-                       quad_point(above, j), inv_k);
-    const bvec4 valid = equal(uvec4(greaterThan(row.d, vec4(0.0))) & uvec4(not(isnan(row.rx))), uvec4(1u));
-    const uint q = uint(y) * quads_per_row + qx;
-    const vec4 nan4 = vec4(nan_value());
-    sx_quads[q] = mix(nan4, row.d / p.fx, valid);
-    sy_quads[q] = mix(nan4, row.d / p.fy, valid);
-    area_quads[q] = mix(nan4, a, valid);
+    Quad below[QCOLS];
+    for (int c = 0; c < QCOLS; ++c) below[c] = read_quad(q0 + c * kqi, y + ki);
+    const Quad left = read_quad(q0 - kqi, y), right = read_quad(q0 + QCOLS * kqi, y);
+    for (int c = 0; c < QCOLS; ++c) {
+      const int qx = q0 + c * kqi;
+      if (qx >= int(quads_per_row)) break;
+      write_quad(qx, y, above[c], row[c], below[c], c + 1 < QCOLS ? row[min(c + 1, QCOLS - 1)] : right,
+                 c > 0 ? row[max(c - 1, 0)] : left, inv_k);
+    }
     above = row;
     row = below;
   }

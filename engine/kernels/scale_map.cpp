@@ -26,12 +26,14 @@ void ScaleMap::run(const Buffer& depth, const Buffer& rays, const ScaleMapParams
   for (Buffer* b : {&sx_, &sy_, &area_})
     if (!*b || b->size() != std::max<std::uint64_t>(n * 4, 16))
       *b = Buffer(ctx_, std::max<std::uint64_t>(n * 4, 16), MemoryKind::Device, "scale-map");
-  // One thread per block of a lattice, or per column of quads and block of rows where rows are whole quads
-  // (see shaders/scale_map.comp).
+  // One thread per block of a lattice of pixels, or of quads where rows and the step are whole quads (see
+  // shaders/scale_map.comp).
   const std::uint64_t k = std::max(params.step, 1u);
   const bool quads = params.width % 4 == 0 && k % 4 == 0;
   const std::uint64_t latticeRows = (params.height + k - 1) / k;
-  const std::uint64_t threads = quads ? params.width / 4 * k * ((latticeRows + SM_QUAD_ROWS - 1) / SM_QUAD_ROWS)
+  const std::uint64_t kq = k / 4, quadCols = (params.width / 4 + kq - 1) / std::max<std::uint64_t>(kq, 1);
+  const std::uint64_t threads = quads ? kq * k * ((quadCols + SM_QUAD_COLS - 1) / SM_QUAD_COLS) *
+                                            ((latticeRows + SM_QUAD_ROWS - 1) / SM_QUAD_ROWS)
                                       : k * k * (((params.width + k - 1) / k + SM_BLOCK_COLS - 1) / SM_BLOCK_COLS) *
                                             ((latticeRows + SM_BLOCK_ROWS - 1) / SM_BLOCK_ROWS);
   if (threads > 0xffffffffull) throw EngineError("scale_map: step " + std::to_string(k) + " too large for the image");

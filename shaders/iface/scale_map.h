@@ -21,11 +21,13 @@ DM_CONST uint SM_BIND_AREA = 4u;   // float[W*H]
 DM_CONST uint SM_BINDING_COUNT = 5u;
 DM_CONST uint SM_LOCAL_SIZE_DEFAULT = 128u;
 // Each thread computes a block of one lattice of pixels `step` apart (see scale_map.comp): this many
-// lattice columns (the shader's row is written for 4) by rows. Where the width is a multiple of 4 it walks
-// one column of quads instead, down SM_BLOCK_ROWS rows of a lattice phase in y.
+// lattice columns (the shader's row is written for 4) by rows. Where the width and the step are multiples of 4
+// it takes a block of quads (four pixels side by side) step / 4 quads apart instead, SM_QUAD_COLS by
+// SM_QUAD_ROWS.
 DM_CONST uint SM_BLOCK_COLS = 4u;
 DM_CONST uint SM_BLOCK_ROWS = 16u;
-DM_CONST uint SM_QUAD_ROWS = 4u;  // rows of one lattice phase in y a quad-walk thread takes
+DM_CONST uint SM_QUAD_COLS = 4u;  // quad columns of a quad-walk block
+DM_CONST uint SM_QUAD_ROWS = 4u;  // its rows
 
 struct ScaleMapParams {
   uint width, height;
