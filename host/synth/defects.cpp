@@ -152,8 +152,9 @@ const Scene::Band& pickBand(const Scene& scene, std::mt19937_64& rng, bool forCr
   return scene.inspected[pick(rng)];
 }
 
-// Moves the group to a random place in the band where its boxes fit and overlap no placed defect.
-bool place(std::vector<Defect>& group, const Scene::Band& band, const std::vector<Defect>& placed,
+// Moves the group to a random place in the band where its boxes fit and overlap no placed defect and no opening
+// of the surface (a crack across a duct would be measured over the hole, where nothing can see it).
+bool place(std::vector<Defect>& group, const Scene::Band& band, const Surface& surface, const std::vector<Defect>& placed,
            std::mt19937_64& rng) {
   Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
   for (const auto& d : group) {
@@ -167,6 +168,10 @@ bool place(std::vector<Defect>& group, const Scene::Band& band, const std::vecto
     const Vector2d at(uniform(rng, band.s0, band.s1 - size.x()), uniform(rng, band.t0, band.t1 - size.y()));
     const Vector2d shift = at - lo;
     bool clear = true;
+    for (const auto& o : surface.openings)
+      if (at.x() - margin < o.s1 && at.x() + size.x() + margin > o.s0 && at.y() - margin < o.t1 &&
+          at.y() + size.y() + margin > o.t0)
+        clear = false;
     for (const auto& p : placed) {
       if (p.surface != band.surface) continue;
       if (at.x() - margin < p.hi.x() && at.x() + size.x() + margin > p.lo.x() && at.y() - margin < p.hi.y() &&
@@ -289,7 +294,8 @@ std::vector<Defect> generateDefects(const Scene& scene, const DefectPlan& plan, 
       double length = uniform(rng, 250, 900);
       for (int attempt = 0; attempt < 40; ++attempt, length *= 0.9) {
         auto g = crackGroup(rng, kind, length);
-        if (!place(g, pickBand(scene, rng, true), placed, rng)) continue;
+        const Scene::Band& band = pickBand(scene, rng, true);
+        if (!place(g, band, scene.surfaces[band.surface], placed, rng)) continue;
         for (auto& d : g) {
           d.group = g.size() > 1 ? group : -1;
           placed.push_back(std::move(d));
@@ -318,7 +324,7 @@ std::vector<Defect> generateDefects(const Scene& scene, const DefectPlan& plan, 
         const double angle = streak ? 0.0 : uniform(rng, 0, kPi);
         std::vector<Defect> g{
             areaDefect(rng, cls, area, aspect, angle, cls == 2 || cls == 3 || cls == 5, streak ? "streak" : "blob")};
-        if (!place(g, band, placed, rng)) continue;
+        if (!place(g, band, scene.surfaces[band.surface], placed, rng)) continue;
         placed.push_back(std::move(g[0]));
         break;
       }

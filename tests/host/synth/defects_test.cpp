@@ -35,6 +35,36 @@ TEST_CASE("polygon area is the shoelace area and orientation is normalised", "[s
   CHECK_FALSE(d.contains({11, 5}));
 }
 
+TEST_CASE("generated defects lie on their surface, clear of its openings", "[synth][defects]") {
+  // The diaphragm's end wall has a duct opening inside its inspected band: a crack across it would be measured
+  // over the hole. Every 2 mm of a crack's polyline and every vertex and interior sample of an area defect on
+  // the surface, over many seeds.
+  const Scene sc = makeScene("diaphragm");
+  int checked = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    std::mt19937_64 rng(seed);
+    for (const auto& d : generateDefects(sc, defaultPlan("diaphragm"), rng)) {
+      const Surface& f = sc.surfaces[d.surface];
+      INFO("seed " << seed << " defect " << d.id << " class " << d.cls);
+      std::vector<Eigen::Vector2d> at = d.points;
+      if (d.isCrack()) {
+        for (std::size_t i = 1; i < d.points.size(); ++i)
+          for (double t = 0; t < 1; t += 2.0 / std::max(2.0, (d.points[i] - d.points[i - 1]).norm()))
+            at.push_back(d.points[i - 1] + t * (d.points[i] - d.points[i - 1]));
+      } else {
+        for (double y = d.lo.y(); y <= d.hi.y(); y += 5)
+          for (double x = d.lo.x(); x <= d.hi.x(); x += 5)
+            if (d.contains({x, y})) at.emplace_back(x, y);
+      }
+      bool onSurface = true;
+      for (const auto& q : at) onSurface &= f.contains(q.x(), q.y());
+      CHECK(onSurface);
+      ++checked;
+    }
+  }
+  CHECK(checked > 40 * 20);
+}
+
 TEST_CASE("generated defects cover all nine classes, lie in the inspected bands and do not overlap",
           "[synth][defects]") {
   for (const char* preset : {"abutment", "diaphragm", "ci"}) {
