@@ -77,6 +77,7 @@ add_library(defectmap_host STATIC
   run/measure_view.cpp
   run/defect_records.cpp
   run/quantify_stage.cpp
+  run/area_traces.cpp
   run/crack_traces.cpp
   run/outputs_stage.cpp
   run/run_json.cpp

@@ -155,6 +155,17 @@ cv::Mat CrackTrace::kept(double tau, double& u0, double& v0) const {
   return r;
 }
 
+double CrackTrace::keptArea(double tau) const {
+  double u0 = 0, v0 = 0;
+  const cv::Mat k = kept(tau, u0, v0);
+  if (k.empty()) return static_cast<double>(keptCells(tau).size()) * cell_ * cell_;  // too large a raster
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(k.clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);  // outlines and holes
+  double perimeter = 0;
+  for (const auto& c : contours) perimeter += cv::arcLength(c, true);
+  return std::max(0.0, cv::countNonZero(k) - 0.5 * perimeter) * cell_ * cell_;
+}
+
 void CrackTrace::exclude(std::vector<std::int64_t> keys) {
   excluded_.insert(excluded_.end(), keys.begin(), keys.end());
   std::sort(excluded_.begin(), excluded_.end());

@@ -84,6 +84,9 @@ class CrackTrace {
   std::vector<TraceCell> keptCells(double tau) const;
   // Cells no longer the crack's whatever the views say (another crack's, settled by whose views have it more).
   void exclude(std::vector<std::int64_t> keys);
+  // The kept cells' area (mm²) as an area defect's extent: their count less half a cell round their outline (a cell
+  // is laid where a region's pixel falls in it, so the cells' edge lies on average half a cell outside the region's).
+  double keptArea(double tau) const;
   // The kept cells as a raster (CV_8U, 255 kept), its cell (0, 0) at plane coordinates (u0, v0) (mm).
   cv::Mat kept(double tau, double& u0, double& v0) const;
 

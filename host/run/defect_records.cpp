@@ -70,6 +70,22 @@ void pointArea(quantify::DefectRecord& r, const cluster::Instance& ci, const qua
     if (v.key == "area_mm2") v.value = a, v.uncertainty = u;
 }
 
+// An area defect's extent fused over every view that detected it (area_traces.h) beside the images' and the points',
+// and instead of them when no view holds the defect whole: each view cut at its border saw a part, so their median
+// is short of the whole, and the points cover what the vote kept, on a grid closed by a voxel. Its uncertainty, as the points': half a cell all round an outline
+// of about 4 sqrt(area), and 5 % for the vote's gaps and the masks' margin (a model's mask is a few pixels wide of
+// the defect; where the views hold it whole, its boundary is refined from the image instead).
+void traceArea(quantify::DefectRecord& r, const AreaTrace& t, bool wholeInAView) {
+  const double a = t.areaMm2;
+  const double u = std::hypot(2 * std::sqrt(a) * t.cellMm, 0.05 * a);
+  r.values.push_back({"area_views_mm2", a, u, "mm2"});
+  const auto* now = r.find("area_mm2");
+  if (wholeInAView || !now) return;
+  r.areaSource = "views";
+  for (auto& v : r.values)
+    if (v.key == "area_mm2") v.value = a, v.uncertainty = u;
+}
+
 // The fused width in the record and in each view it came from.
 void applyWidth(quantify::DefectRecord& r, const quantify::FusedWidth& w, const quantify::WidthCalibration* cal) {
   r.values.push_back({"mean_width_mm", w.mean.value, w.mean.uncertainty, "mm"});
@@ -92,11 +108,30 @@ void applyWidth(quantify::DefectRecord& r, const quantify::FusedWidth& w, const 
 
 }  // namespace
 
+std::vector<quantify::MeasuredView> wholeViews(int cls, const std::vector<quantify::MeasuredView>& views) {
+  std::vector<quantify::MeasuredView> whole;
+  for (const auto& v : views)
+    if (!v.truncated) whole.push_back(v);
+  if (isLineClass(cls)) return whole;
+  auto area = [](const quantify::MeasuredView& v) {
+    const auto it = std::find_if(v.values.begin(), v.values.end(), [](const auto& x) { return x.key == "area_mm2"; });
+    return it == v.values.end() ? 0.0 : it->value;
+  };
+  double cut = 0;
+  for (const auto& v : views)
+    if (v.truncated) cut = std::max(cut, area(v));
+  // Two thirds: views' areas of one defect scatter by a few per cent, and a cut view whose boundary stayed the mask's
+  // is larger than the defect by the mask's margin; a view holding a piece holds far less.
+  std::erase_if(whole, [&](const quantify::MeasuredView& v) { return area(v) < 2.0 / 3.0 * cut; });
+  return whole;
+}
+
 quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Labels& labels,
                                     const quantify::InstancePoints& pts, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
                                     const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
-                                    const quantify::WidthCalibration* calibration, const quantify::TraceLength* trace) {
+                                    const quantify::WidthCalibration* calibration, const quantify::TraceLength* trace,
+                                    const AreaTrace* areaTrace) {
   quantify::DefectRecord r;
   r.id = ci.id;
   r.cls = ci.cls;
@@ -112,9 +147,7 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
     if (const auto it = measured.find(h.frame); it != measured.end()) r.views.push_back(it->second);
   // Lengths from the views that see a crack whole; when every view cuts it, or its points find it longer, from its
   // 3D points.
-  std::vector<quantify::MeasuredView> whole;
-  for (const auto& v : r.views)
-    if (!v.truncated) whole.push_back(v);
+  const std::vector<quantify::MeasuredView> whole = wholeViews(r.cls, r.views);
   r.values = quantify::medianValues(whole.empty() ? r.views : whole);
   const bool traced = isLineClass(r.cls) && trace && trace->length > 0;
   if (const auto* image = r.find("length_mm"); traced && image)
@@ -122,6 +155,7 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
   if (isLineClass(r.cls) && !r.views.empty()) pointLengths(r, pts, voxelMm, !whole.empty());
   if (traced) traceLengths(r, *trace);
   if (!isLineClass(r.cls) && !r.views.empty()) pointArea(r, ci, pts, voxelMm, !whole.empty());
+  if (!isLineClass(r.cls) && !r.views.empty() && areaTrace) traceArea(r, *areaTrace, !whole.empty());
   if (isLineClass(r.cls) && width && width->profiles > 0) applyWidth(r, *width, calibration);
   quantify::gradeRecord(r, tables);
   return r;

@@ -5,6 +5,7 @@
 #include <map>
 #include <vector>
 
+#include "area_traces.h"
 #include "cluster/instances.h"
 #include "quantify/defect_record.h"
 #include "quantify/crack_trace.h"
@@ -14,13 +15,19 @@
 
 namespace dm::run {
 
+// The views that see a defect whole: not cut by the image border, and for an area defect holding at least two thirds
+// of what a view cut at its border holds (which sees at least that much: a view that is not cut and yet holds far
+// less has a piece of it in its mask, the detector having missed the rest there).
+std::vector<quantify::MeasuredView> wholeViews(int cls, const std::vector<quantify::MeasuredView>& views);
+
 // `views`: the chosen views, best first, with the measured ones in `measured` (by frame). `width`: a crack's
-// width fused over its views (its per-view figures go to those views' values).
+// width fused over its views (its per-view figures go to those views' values). `trace`: a crack's trace;
+// `areaTrace`: an area defect's extent fused over every view that detected it (area_traces.h).
 quantify::DefectRecord defectRecord(const cluster::Instance& instance, const vote::Labels& labels,
                                     const quantify::InstancePoints& points, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
                                     const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
                                     const quantify::WidthCalibration* calibration,
-                                    const quantify::TraceLength* trace = nullptr);
+                                    const quantify::TraceLength* trace = nullptr, const AreaTrace* areaTrace = nullptr);
 
 }  // namespace dm::run

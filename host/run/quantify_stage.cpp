@@ -8,10 +8,12 @@
 
 #include "core/classes.h"
 
+#include "area_traces.h"
 #include "crack_traces.h"
 #include "defect_records.h"
 #include "measure_view.h"
 #include "progress.h"
+#include "quantify/robust_stats.h"
 
 namespace dm::run {
 
@@ -117,6 +119,30 @@ Widths crackWidths(const Reconstruction& recon, const Measurements& m, const qua
   return w;
 }
 
+// The area defects no measured view holds whole (defect_records.h: wholeViews), fused over every view that detected
+// them (area_traces.h).
+std::vector<std::optional<AreaTrace>> cutAreaTraces(const FrameSet& frames, const Reconstruction& recon,
+                                                    const cluster::ClusterResult& clusters,
+                                                    const std::vector<InstancePoints>& inst,
+                                                    const std::vector<std::vector<ViewHits>>& hits, const Measurements& m) {
+  std::vector<std::optional<AreaWanted>> wanted(inst.size());
+  for (std::size_t i = 0; i < inst.size(); ++i) {
+    if (isLineClass(inst[i].cls) || m.byInstance[i].empty()) continue;
+    std::vector<quantify::MeasuredView> views;
+    AreaWanted w;
+    std::vector<double> keep;
+    for (const auto& [frame, v] : m.byInstance[i]) {
+      views.push_back(v);
+      for (const auto& x : v.values)
+        if (x.key == "area_mm2") w.sizeMm2 = std::max(w.sizeMm2, x.value);
+      if (v.maskPixels > 0) keep.push_back(static_cast<double>(v.regionPixels) / v.maskPixels);
+    }
+    if (!keep.empty()) w.keep = quantify::median(keep);
+    if (wholeViews(inst[i].cls, views).empty()) wanted[i] = w;
+  }
+  return areaTraces(frames, recon, clusters, inst, hits, wanted);
+}
+
 // The cracks regrouped by their traces (crack_traces.h): other cracks an instance holds split off, pieces of one
 // crack joined; `clusters`, `inst` and `hits` follow the new instances. Per instance, its trace's length.
 std::vector<std::optional<quantify::TraceLength>> regroupByTraces(const FrameSet& frames, const Reconstruction& recon,
@@ -193,10 +219,11 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
     }
   }
   const Widths widths = crackWidths(recon, m, crackOptions);
+  const auto areas = cutAreaTraces(frames, recon, clusters, inst, hits, m);
   for (std::size_t i = 0; i < inst.size(); ++i)
     q.records.push_back(defectRecord(clusters.instances[i], votes.labels, inst[i], chosen[i], m.byInstance[i],
                                      cfg.densifyOptions.voxelMm, q.tables, widths.fused[i] ? &*widths.fused[i] : nullptr,
-                                     &widths.calibration, traces[i] ? &*traces[i] : nullptr));
+                                     &widths.calibration, traces[i] ? &*traces[i] : nullptr, areas[i] ? &*areas[i] : nullptr));
   q.crops = std::move(m.crops);
   return q;
 }

@@ -255,3 +255,38 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   const auto farLeft = traceOf({crack}, [](const Vector3d& p) { return p.x() < 0; }, pointsOn(crack, -330, -50));
   CHECK_FALSE(quantify::tracesJoin(farLeft, farRight));
 }
+
+TEST_CASE("an area defect no view holds whole is covered whole by the views' regions on the wall") {
+  // An elliptical spalling 600 x 190 mm (area pi a b) on the wall, each view's region its projection filled, as
+  // run/area_traces lays the masks of the views that detected a defect larger than any one of them holds.
+  const double a = 300, b = 95, truth = M_PI * a * b;
+  Polyline outline;
+  for (int k = 0; k < 720; ++k) outline.emplace_back(a * std::cos(k * M_PI / 360), b * std::sin(k * M_PI / 360), 0);
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  for (const auto& q : outline) {  // the views together see all of it
+    bool any = false;
+    for (const auto& v : r.views)
+      if (const auto p = r.cam.project(v.pose.apply(q)); p && r.cam.inside(*p)) any = true;
+    REQUIRE(any);
+  }
+  std::vector<Eigen::Vector3f> pts;  // the points the vote kept: the middle of it
+  for (double x = -120; x <= 120; x += 6)
+    for (double y = -60; y <= 60; y += 6) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
+  const double cell = 2;
+  quantify::CrackTrace trace(planeOf(pts, r), cell);
+  for (std::size_t k = 0; k < r.views.size(); ++k) {
+    cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
+    std::vector<cv::Point> px;
+    for (const auto& q : outline)
+      if (const auto p = r.cam.project(r.views[k].pose.apply(q))) px.emplace_back(cvRound(p->x()), cvRound(p->y()));
+    cv::fillPoly(m, std::vector<std::vector<cv::Point>>{px}, 255);
+    quantify::CrackTrace one(planeOf(pts, r), cell);
+    one.addView(0, m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+    CHECK(one.keptCells(0.5).size() * cell * cell < 0.8 * truth);  // no view holds it whole
+    trace.addView(static_cast<int>(k), m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+  }
+  const double cells = trace.keptCells(0.5).size() * cell * cell, area = trace.keptArea(0.5);
+  INFO("area " << area << " (cells " << cells << ") truth " << truth);
+  CHECK(cells > truth);  // the cells' edge lies outside the outline
+  CHECK(std::abs(area - truth) < 0.005 * truth);
+}
