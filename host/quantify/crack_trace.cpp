@@ -302,8 +302,10 @@ class StrokeMeasure {
       : sk_(sk), st_(st), plane_(plane), origin_(origin), cell_(cell), span_(span), deg_(sk.nodes.size(), 0), dist_(dist) {
     cv::connectedComponents(band, pieceOf_, 8, CV_32S);
     lengths_ = chainLengths(sk, cell, &smoothed_);
-    for (const auto& c : sk.chains)
-      if (c.nodeA >= 0 && c.nodeB >= 0) ++deg_[c.nodeA], ++deg_[c.nodeB];
+    // A node's degree over the strokes' chains: a chain inside a junction (the thinning's knot where a ragged band
+    // ends) does not keep a stroke's end from being free.
+    for (std::size_t k = 0; k < sk.chains.size(); ++k)
+      if (const auto& c = sk.chains[k]; c.nodeA >= 0 && c.nodeB >= 0 && st.strokeOf[k] >= 0) ++deg_[c.nodeA], ++deg_[c.nodeB];
   }
   TraceLength operator()(const std::vector<int>& strokes) const {
     TraceLength t;
@@ -413,6 +415,13 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   std::vector<int> owner = assignStrokes(st, covered, bins);
   // A lone trace whose points lie along none (or that has none) is measured whole.
   if (nm == 1 && std::none_of(owner.begin(), owner.end(), [](int o) { return o >= 0; })) owner.assign(st.count, 0);
+  const StrokeMeasure measureOf(sk, st, band, dist, plane, origin, cell, span);
+  auto strokesOwnedBy = [&](int m) {
+    std::vector<int> mine;
+    for (int s = 0; s < st.count; ++s)
+      if (owner[s] == m) mine.push_back(s);
+    return mine;
+  };
   // A member given no stroke is a piece of the member whose strokes its points lie along most.
   for (std::size_t m = 0; m < nm; ++m) {
     if (std::find(owner.begin(), owner.end(), static_cast<int>(m)) != owner.end()) continue;
@@ -423,13 +432,6 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
     if (*best > 0) out.partOf[m] = static_cast<int>(best - along.begin());
   }
 
-  const StrokeMeasure measureOf(sk, st, band, dist, plane, origin, cell, span);
-  auto strokesOwnedBy = [&](int m) {
-    std::vector<int> mine;
-    for (int s = 0; s < st.count; ++s)
-      if (owner[s] == m) mine.push_back(s);
-    return mine;
-  };
   for (std::size_t m = 0; m < nm; ++m) {
     const int views = out.lengths[m].views, cells = out.lengths[m].cells;
     out.lengths[m] = measureOf(strokesOwnedBy(static_cast<int>(m)));
