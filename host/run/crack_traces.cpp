@@ -16,6 +16,40 @@ namespace dm::run {
 using quantify::InstancePoints;
 using quantify::ViewHits;
 
+quantify::CrackTrace newTrace(const FrameSet& frames, const Reconstruction& recon, const cluster::Instance& ci,
+                              const std::vector<ViewHits>& hits, double minCellMm) {
+  Eigen::Vector3d toward = Eigen::Vector3d::Zero();
+  std::vector<double> footprint;
+  for (const auto& h : hits) {
+    toward += (recon.poses[h.frame]->center() - ci.centroid).normalized();
+    footprint.push_back(h.distanceMm / frames.camera.fx);
+  }
+  double cell = minCellMm;
+  if (!footprint.empty()) {
+    std::nth_element(footprint.begin(), footprint.begin() + footprint.size() / 2, footprint.end());
+    cell = std::max(cell, footprint[footprint.size() / 2]);
+  }
+  return quantify::CrackTrace(quantify::tracePlane(ci.centroid, ci.axes, ci.extent, toward), cell);
+}
+
+void layFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const FrameProduct& p,
+              const std::vector<InstancePoints>& seeds, const std::vector<int>& present, const std::vector<int>& add,
+              std::vector<std::optional<quantify::CrackTrace>>& traces) {
+  std::map<int, std::vector<int>> byClass;
+  for (int i : present) byClass[seeds[i].cls].push_back(i);
+  for (const auto& [cls, members] : byClass) {
+    if (std::none_of(members.begin(), members.end(), [&](int i) { return std::binary_search(add.begin(), add.end(), i); }))
+      continue;  // nothing of this class to lay here
+    std::vector<const InstancePoints*> ptrs;
+    for (int i : members) ptrs.push_back(&seeds[i]);
+    const auto regions = quantify::wholeRegions(ptrs, frames.camera, pose, p.classes, quantify::classComponents(p.classes, cls));
+#pragma omp parallel for schedule(dynamic, 1)
+    for (std::size_t k = 0; k < members.size(); ++k)
+      if (regions[k].pixels > 0 && std::binary_search(add.begin(), add.end(), members[k]))
+        traces[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose);
+  }
+}
+
 namespace {
 
 // Every crack's trace on its surface, fused over every view that detected it (crack_trace.h): its plane from its
@@ -29,40 +63,12 @@ Traces startTraces(const FrameSet& frames, const Reconstruction& recon, const cl
   Traces t;
   t.byInstance.resize(hits.size());
   for (std::size_t i = 0; i < hits.size(); ++i) {
-    const auto& ci = clusters.instances[i];
-    if (!isLineClass(ci.cls) || hits[i].empty()) continue;
-    Eigen::Vector3d toward = Eigen::Vector3d::Zero();
-    std::vector<double> footprint;
-    for (const auto& h : hits[i]) {
-      toward += (recon.poses[h.frame]->center() - ci.centroid).normalized();
-      footprint.push_back(h.distanceMm / frames.camera.fx);
-      t.byFrame[h.frame].push_back(static_cast<int>(i));
-    }
-    std::nth_element(footprint.begin(), footprint.begin() + footprint.size() / 2, footprint.end());
+    if (!isLineClass(clusters.instances[i].cls) || hits[i].empty()) continue;
+    for (const auto& h : hits[i]) t.byFrame[h.frame].push_back(static_cast<int>(i));
     // Cells of a pixel's footprint, but not under 0.5 mm: finer adds nothing to a length and costs time at 4K.
-    t.byInstance[i].emplace(quantify::tracePlane(ci.centroid, ci.axes, ci.extent, toward), std::max(0.5, footprint[footprint.size() / 2]));
+    t.byInstance[i].emplace(newTrace(frames, recon, clusters.instances[i], hits[i], 0.5));
   }
   return t;
-}
-
-// One frame's part of the cracks `add` (instance indices) detected there: the mask components `seeds[i]` hit, a
-// component two of `present` (the cracks seen there, `add` among them) hit split by the nearest seed
-// (quantify::wholeRegions), whole (not only near the seeds, as a measured view's). The seeds are a crack's points,
-// and its trace where the view is looked in for what it detected beyond them.
-void traceFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const FrameProduct& p,
-                const std::vector<InstancePoints>& seeds, const std::vector<int>& present, const std::vector<int>& add,
-                Traces& t) {
-  std::map<int, std::vector<int>> byClass;
-  for (int i : present) byClass[seeds[i].cls].push_back(i);
-  for (const auto& [cls, members] : byClass) {
-    std::vector<const InstancePoints*> ptrs;
-    for (int i : members) ptrs.push_back(&seeds[i]);
-    const auto regions = quantify::wholeRegions(ptrs, frames.camera, pose, p.classes, quantify::classComponents(p.classes, cls));
-#pragma omp parallel for schedule(dynamic, 1)
-    for (std::size_t k = 0; k < members.size(); ++k)
-      if (regions[k].pixels > 0 && std::binary_search(add.begin(), add.end(), members[k]))
-        t.byInstance[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose);
-  }
 }
 
 // Cells two cracks' traces both claim go to the one whose views have them more (then the larger share of the views
@@ -150,7 +156,7 @@ void growTraces(const FrameSet& frames, const Reconstruction& recon, const std::
       present.push_back(static_cast<int>(i));
       if (candidate) added.push_back(static_cast<int>(i));
     }
-    if (!added.empty()) traceFrame(frames, frame, pose, p, seeds, present, added, t);
+    if (!added.empty()) layFrame(frames, frame, pose, p, seeds, present, added, t.byInstance);
   }
 }
 
@@ -218,7 +224,7 @@ CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, con
     Progress bar("trace", traces.byFrame.size());
     for (const auto& [frame, cracks] : traces.byFrame) {
       const FrameProduct p = frames.load(frame, kClasses | kDepth);
-      traceFrame(frames, frame, *recon.poses[frame], p, inst, cracks, cracks, traces);
+      layFrame(frames, frame, *recon.poses[frame], p, inst, cracks, cracks, traces.byInstance);
       bar.tick();
     }
   }

@@ -13,6 +13,19 @@
 
 namespace dm::run {
 
+// A new trace for an instance seen in the views `hits`: on its plane (quantify::tracePlane, turned toward those
+// views' cameras), its cell a pixel's footprint there (the views' median) but at least `minCellMm`.
+quantify::CrackTrace newTrace(const FrameSet& frames, const Reconstruction& recon, const cluster::Instance& instance,
+                              const std::vector<quantify::ViewHits>& hits, double minCellMm);
+
+// One frame's part of the instances `add` (ascending indices) detected there, laid in their traces: the mask
+// components `seeds[i]` hit, a component two of `present` (the instances seen there, `add` among them) hit split by
+// the nearest seed (quantify::wholeRegions), whole (not only near the seeds, as a measured view's). The seeds are an
+// instance's points, and a crack's trace where the view is looked in for what it detected beyond them.
+void layFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const FrameProduct& p,
+              const std::vector<quantify::InstancePoints>& seeds, const std::vector<int>& present,
+              const std::vector<int>& add, std::vector<std::optional<quantify::CrackTrace>>& traces);
+
 // Per instance (cluster order): its trace's length, for cracks detected in some view (`hits`: per instance, the
 // views its points land on a mask of its class in); and for an instance given no stroke of the network it is part
 // of (quantify::measureNetwork), the instance whose stroke its points lie along, else -1.

@@ -167,19 +167,14 @@ bool place(std::vector<Defect>& group, const Scene::Band& band, const Surface& s
   for (int attempt = 0; attempt < 60; ++attempt) {
     const Vector2d at(uniform(rng, band.s0, band.s1 - size.x()), uniform(rng, band.t0, band.t1 - size.y()));
     const Vector2d shift = at - lo;
+    // The group's box, grown by the margin, overlaps the box [s0, s1] x [t0, t1].
+    auto overlaps = [&](double s0, double t0, double s1, double t1) {
+      return at.x() - margin < s1 && at.x() + size.x() + margin > s0 && at.y() - margin < t1 && at.y() + size.y() + margin > t0;
+    };
     bool clear = true;
-    for (const auto& o : surface.openings)
-      if (at.x() - margin < o.s1 && at.x() + size.x() + margin > o.s0 && at.y() - margin < o.t1 &&
-          at.y() + size.y() + margin > o.t0)
-        clear = false;
-    for (const auto& p : placed) {
-      if (p.surface != band.surface) continue;
-      if (at.x() - margin < p.hi.x() && at.x() + size.x() + margin > p.lo.x() && at.y() - margin < p.hi.y() &&
-          at.y() + size.y() + margin > p.lo.y()) {
-        clear = false;
-        break;
-      }
-    }
+    for (const auto& o : surface.openings) clear = clear && !overlaps(o.s0, o.t0, o.s1, o.t1);
+    for (const auto& p : placed)
+      if (clear && p.surface == band.surface && overlaps(p.lo.x(), p.lo.y(), p.hi.x(), p.hi.y())) clear = false;
     if (!clear) continue;
     for (auto& d : group) {
       for (auto& q : d.points) q += shift;
