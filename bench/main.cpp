@@ -92,14 +92,19 @@ int voteSection(engine::Context& ctx, const std::vector<std::size_t>& votePoints
     for (std::size_t i = 0; i < votePoints.size(); ++i) sizes.push_back({votePoints[i], voteViews[i]});
     std::vector<bench::VoteRow> vrows;
     for (std::size_t i = 0; i < sizes.size(); ++i) {
-      auto r = bench::runVoteBench(ctx, {sizes[i]}, voteRefAll || i < 2);
+      auto r = bench::runVoteBench(ctx, {sizes[i]}, voteRefAll || i < 2, bench::VoteOrder::Grid);
       vrows.push_back(r[0]);
     }
+    // The second size (the 10^6 points of the default) once more with the points in random order.
+    if (!sizes.empty())
+      vrows.push_back(bench::runVoteBench(ctx, {sizes[std::min<std::size_t>(1, sizes.size() - 1)]}, true,
+                                          bench::VoteOrder::Random)[0]);
     std::printf(
         "\nproject_vote (untracked points, depth test; masks 1920x1080, depth 480x270; batches as large as one "
-        "binding allows, up to 64 views)\n");
-    std::printf("%10s %7s %8s %11s %11s %11s %8s %14s %16s %8s  %s\n", "points", "views", "batches", "gpu ms",
-                "wall ms", "ref ms", "ref/gpu", "points/s (gpu)", "samples/s (gpu)", "of copy", "verify");
+        "binding allows, up to 64 views; every view against every point; points in the voting grid's order, as the "
+        "pipeline uploads them, or in random order)\n");
+    std::printf("%10s %7s %7s %8s %11s %11s %11s %8s %14s %16s %8s  %s\n", "points", "views", "order", "batches",
+                "gpu ms", "wall ms", "ref ms", "ref/gpu", "points/s (gpu)", "samples/s (gpu)", "of copy", "verify");
     nlohmann::json vj = nlohmann::json::array();
     for (const auto& r : vrows) {
       const double samples = double(r.points) * r.views;
@@ -113,12 +118,14 @@ int voteSection(engine::Context& ctx, const std::vector<std::size_t>& votePoints
       const double gbps = samples * 8 / (r.gpuMs * 1e6);
       char of[16] = "-";
       if (roof > 0) std::snprintf(of, sizeof of, "%.1f%%", 100 * gbps / roof);
-      std::printf("%10zu %7zu %8d %11.1f %11.1f %11s %8s %14.3g %16.3g %8s  %s\n", r.points, r.views, r.batches,
-                  r.gpuMs, r.wallMs, ref, ratio, r.points / (r.gpuMs / 1e3), samples / (r.gpuMs / 1e3), of,
+      const char* order = r.order == bench::VoteOrder::Grid ? "grid" : "random";
+      std::printf("%10zu %7zu %7s %8d %11.1f %11.1f %11s %8s %14.3g %16.3g %8s  %s\n", r.points, r.views, order,
+                  r.batches, r.gpuMs, r.wallMs, ref, ratio, r.points / (r.gpuMs / 1e3), samples / (r.gpuMs / 1e3), of,
                   r.refMs > 0 ? (r.verified ? "ok" : "MISMATCH") : "-");
       bad += r.refMs > 0 && !r.verified;
       vj.push_back({{"points", r.points},
                     {"views", r.views},
+                    {"order", order},
                     {"batches", r.batches},
                     {"gpu_ms", r.gpuMs},
                     {"wall_ms", r.wallMs},

@@ -1,7 +1,8 @@
 // project_vote at scale: points on a 6 m x 2 m wall, views walking along it (1920x1080 masks with defect-like
 // blobs, aligned depth at quarter resolution), uploaded in batches of up to 64 views that fit one binding. Untracked
-// points (frustum + depth test): the heavier path. The GPU counts are compared with the reference on the first size
-// before anything is reported as verified.
+// points (frustum + depth test): the heavier path. The points are in the voting grid's order (vote::PointGrid, the
+// order vote::run uploads them in), or in random order, where neighbouring threads' points lie anywhere on the
+// wall. The GPU counts are compared with the reference on the first sizes before anything is reported as verified.
 #include "cases/vote_bench.h"
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 #include "harness.h"
 #include "kernels-ref/project_vote.h"
 #include "synth/sensor.h"
+#include "vote/cull.h"
 #include "vote/vote.h"
 
 namespace dm::bench {
@@ -28,13 +30,20 @@ struct World {
   geom::Camera cam, depthCam;
 };
 
-World makeWorld(std::size_t nPoints, std::size_t nViews) {
+World makeWorld(std::size_t nPoints, std::size_t nViews, VoteOrder order) {
   World w;
   w.cam = synth::femtoBoltLike(1920, 1080, 512, 512).rgb;
   w.depthCam = w.cam.scaled(0.25);
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(0, 1);
   for (std::size_t i = 0; i < nPoints; ++i) w.points.push_back({6000 * u(rng), 2000 * u(rng), 0, 1});
+  if (order == VoteOrder::Grid) {
+    const vote::PointGrid grid(w.points);
+    std::vector<iface::vec4> sorted;
+    sorted.reserve(nPoints);
+    for (std::uint32_t i : grid.order()) sorted.push_back(w.points[i]);
+    w.points = std::move(sorted);
+  }
   w.offsets.assign(nPoints + 1, 0);
   for (std::size_t k = 0; k < nViews; ++k) {
     const double x = 6000.0 * (k + 0.5) / nViews;
@@ -95,13 +104,14 @@ BatchData makeBatch(const World& w, std::size_t first, std::size_t last) {
 }  // namespace
 
 std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::pair<std::size_t, std::size_t>>& sizes,
-                                  bool withRef) {
+                                  bool withRef, VoteOrder order) {
   std::vector<VoteRow> rows;
   const std::uint32_t dummyTrack = 0;
   for (std::size_t si = 0; si < sizes.size(); ++si) {
     const auto [nPoints, nViews] = sizes[si];
-    std::fprintf(stderr, "bench: project_vote %zu points x %zu views\n", nPoints, nViews);
-    const World w = makeWorld(nPoints, nViews);
+    std::fprintf(stderr, "bench: project_vote %zu points x %zu views (%s order)\n", nPoints, nViews,
+                 order == VoteOrder::Grid ? "grid" : "random");
+    const World w = makeWorld(nPoints, nViews, order);
     // Views per batch: their masks must fit one storage binding (128 MiB on lavapipe: 32 views at 1920x1080).
     const std::size_t maskBytes = static_cast<std::size_t>(w.cam.width) * w.cam.height * 2;
     const std::size_t batch = std::clamp<std::size_t>(ctx.limits().maxStorageBufferRange / maskBytes, 1, 64);
@@ -111,6 +121,7 @@ std::vector<VoteRow> runVoteBench(engine::Context& ctx, const std::vector<std::p
     VoteRow r;
     r.points = nPoints;
     r.views = nViews;
+    r.order = order;
     for (std::size_t first = 0; first < nViews; first += batch) {
       const std::size_t last = std::min(nViews, first + batch);
       const BatchData b = makeBatch(w, first, last);  // generation is not timed

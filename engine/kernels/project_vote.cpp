@@ -41,6 +41,28 @@ void ProjectVote::setPoints(std::span<const vec4> points, std::span<const std::u
   gpuNs_ = 0;
 }
 
+std::vector<VoteTask> mergeTasks(std::span<const VoteTask> tasks, std::uint32_t maxPoints) {
+  std::vector<VoteTask> out;
+  out.reserve(tasks.size());
+  for (const VoteTask& t : tasks) {
+    if (t.count == 0) continue;
+    if (!out.empty()) {
+      VoteTask& last = out.back();
+      if (last.view == t.view && std::uint64_t(last.first) + last.count == t.first &&
+          std::uint64_t(last.count) + t.count <= maxPoints) {
+        last.count += t.count;
+        continue;
+      }
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+std::uint32_t mergedTaskPoints(std::uint64_t samples) {
+  return static_cast<std::uint32_t>(std::clamp<std::uint64_t>(samples / 1024, 1, 4096));
+}
+
 std::vector<VoteTask> splitTasks(std::span<const VoteTask> tasks, std::span<const Chunk> chunks, std::uint64_t padTo,
                                  std::span<const std::uint32_t> trackOffsets, std::vector<TaskChunk>& layout) {
   std::vector<VoteTask> out;
@@ -74,8 +96,11 @@ void ProjectVote::addBatch(std::span<const ViewRecord> views, std::span<const st
   // Chunk starts: aligned offsets for points (16 B), offsets (4 B) and counts (44 B) bindings.
   std::uint64_t granule = 1;
   for (std::uint64_t bytes : {16ull, 4ull, 4ull * PV_COUNTS}) granule = lcm64(granule, align / std::gcd(align, bytes));
+  std::uint64_t samples = 0;
+  for (const VoteTask& t : tasks) samples += t.count;
+  const std::vector<VoteTask> merged = mergeTasks(tasks, mergedTaskPoints(samples));
   std::vector<TaskChunk> layout;
-  const std::vector<VoteTask> packed = splitTasks(tasks, chunks(points_, 4ull * PV_COUNTS, granule, lim),
+  const std::vector<VoteTask> packed = splitTasks(merged, chunks(points_, 4ull * PV_COUNTS, granule, lim),
                                                   align / std::gcd(align, std::uint64_t(16)), offsets_, layout);
   Buffer viewBuf = deviceBufferFrom(ctx_, views, "vote-views");
   Buffer maskBuf = deviceBufferFrom(ctx_, masks, "vote-masks");

@@ -46,6 +46,15 @@ struct TaskChunk {
   std::uint64_t firstPoint = 0, points = 0;  // the chunk
   std::uint64_t firstTask = 0, tasks = 0;    // its tasks in the packed list (tasks counts real ones only)
 };
+// Consecutive tasks of one view whose points follow on (a culled run split at the caller's task size) joined
+// into tasks of up to `maxPoints` points; a longer task is kept whole. Lavapipe loads a work group's task and
+// view record once per subgroup, a cost of the same order as a few hundred view-samples, so longer tasks pay it
+// less often. Exposed for the tests.
+std::vector<iface::VoteTask> mergeTasks(std::span<const iface::VoteTask> tasks, std::uint32_t maxPoints);
+// The points per merged task for a batch of `samples` view-samples: up to 4096, but no fewer than about 1024
+// tasks remain, so a small batch still spreads over a GPU's many work groups.
+std::uint32_t mergedTaskPoints(std::uint64_t samples);
+
 std::vector<iface::VoteTask> splitTasks(std::span<const iface::VoteTask> tasks, std::span<const struct Chunk> chunks,
                                         std::uint64_t padTo, std::span<const std::uint32_t> trackOffsets,
                                         std::vector<TaskChunk>& layout);

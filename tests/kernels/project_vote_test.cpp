@@ -12,6 +12,7 @@
 
 #include "core/backend.h"
 #include "engine/context.h"
+#include "engine/kernels/project_vote.h"
 #include "support/gpu.h"
 #include "vote/vote.h"
 
@@ -174,6 +175,54 @@ TEST_CASE("project_vote: GPU counts equal the reference's in one batch or many",
   CHECK(observedSomewhere > 500);  // the scene exercises the paths it claims to
   CHECK(defectHits > 200);
   CHECK(occludedOnce > 20);  // points in front of the wall fail the depth test where the views have depth
+}
+
+TEST_CASE("project_vote: consecutive tasks of a view are merged up to a size, nothing else", "[kernels][project_vote]") {
+  using iface::VoteTask;
+  const std::vector<VoteTask> tasks{{0, 0, 37, 0},  {0, 37, 37, 0}, {0, 74, 10, 0},  // one run of view 0
+                                    {0, 90, 5, 0},                                   // a gap: a new task
+                                    {1, 95, 5, 0},                                   // another view
+                                    {1, 100, 0, 0},                                  // empty: dropped
+                                    {1, 100, 200, 0},                                // longer than the cap: kept
+                                    {1, 300, 30, 0}};
+  const auto m = engine::mergeTasks(tasks, 80);
+  REQUIRE(m.size() == 6);
+  CHECK((m[0].view == 0 && m[0].first == 0 && m[0].count == 74));  // 74 + 10 would exceed 80
+  CHECK((m[1].first == 74 && m[1].count == 10));
+  CHECK((m[2].first == 90 && m[2].count == 5));
+  CHECK((m[3].view == 1 && m[3].first == 95 && m[3].count == 5));
+  CHECK((m[4].first == 100 && m[4].count == 200));
+  CHECK((m[5].first == 300 && m[5].count == 30));
+  std::uint64_t before = 0, after = 0;
+  for (const auto& t : tasks) before += t.count;
+  for (const auto& t : m) after += t.count;
+  CHECK(before == after);
+  CHECK(engine::mergedTaskPoints(1000) == 1);  // a small batch keeps its tasks for the GPU's many groups
+  CHECK(engine::mergedTaskPoints(100000000) == 4096);
+}
+
+TEST_CASE("project_vote: merged tasks on the GPU count as the reference's unmerged ones", "[kernels][project_vote]") {
+  auto dev = Backend::onDevice(test::gpu());
+  auto refb = Backend::reference();
+  const Scene s = makeScene(5, 7, 40000);  // enough view-samples that tasks of 37 points are merged
+  vote::VoteOptions o;
+  o.taskPoints = 37;
+  const auto ref = vote::countVotes(*refb, s.points, s.offsets, s.tracks, s.views, o);
+  const auto gpu = vote::countVotes(*dev, s.points, s.offsets, s.tracks, s.views, o);
+  int skipped = 0, observed = 0;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    if (!robust(s, i, o)) {
+      ++skipped;
+      continue;
+    }
+    INFO("point " << i);
+    CHECK(gpu[i].observations == ref[i].observations);
+    CHECK(gpu[i].anyDefect == ref[i].anyDefect);
+    CHECK(gpu[i].perClass == ref[i].perClass);
+    observed += ref[i].observations > 0;
+  }
+  CHECK(skipped <= 600);  // as the first test's 15 of 1001
+  CHECK(observed > 20000);
 }
 
 TEST_CASE("project_vote: no views or no points or bad inputs", "[kernels][project_vote]") {
