@@ -362,6 +362,51 @@ class StrokeMeasure {
 
 }  // namespace
 
+// The farthest gap (mm) across which a detached piece of the band joins a crack (issue 16's "gaps of a few cm").
+constexpr double kPieceGapMm = 60;
+
+// measureNetwork's rule for detached pieces (see there); `gapCells` the farthest gap in raster cells.
+void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& band, const std::vector<std::vector<int>>& covered,
+                        double widthCells, double gapCells, std::vector<int>& owner) {
+  cv::Mat pieceOf;
+  cv::connectedComponents(band, pieceOf, 8, CV_32S);
+  std::vector<int> pieceOfStroke(st.count, -1);
+  std::vector<std::vector<cv::Point>> pixels(st.count), ends(st.count);
+  std::vector<char> claimed;  // per band piece: a stroke there was given or has a member's points along it
+  for (std::size_t k = 0; k < sk.chains.size(); ++k) {
+    const int s = st.strokeOf[k];
+    const auto& px = sk.chains[k].pixels;
+    if (s < 0 || px.empty()) continue;
+    pixels[s].insert(pixels[s].end(), px.begin(), px.end());
+    ends[s].push_back(px.front()), ends[s].push_back(px.back());
+    const int piece = pieceOf.at<int>(px.front());
+    pieceOfStroke[s] = piece;
+    if (piece >= static_cast<int>(claimed.size())) claimed.resize(piece + 1, 0);
+    bool along = owner[s] >= 0;
+    for (const auto& c : covered) along = along || c[s] > 0;
+    claimed[piece] = claimed[piece] || along;
+  }
+  auto d2 = [](cv::Point a, cv::Point b) { return double((a - b).dot(a - b)); };
+  auto nearEnd = [&](int s, cv::Point p) {
+    return std::any_of(ends[s].begin(), ends[s].end(), [&](cv::Point e) { return d2(e, p) <= widthCells * widthCells; });
+  };
+  const std::vector<int> given = owner;
+  for (int s = 0; s < st.count; ++s) {
+    if (given[s] >= 0 || pixels[s].empty() || claimed[pieceOfStroke[s]]) continue;
+    int best = -1;
+    double bestD2 = gapCells * gapCells;
+    cv::Point at, to;
+    for (int t = 0; t < st.count; ++t) {
+      if (given[t] < 0) continue;
+      for (const auto& a : pixels[s])
+        for (const auto& b : pixels[t])
+          if (d2(a, b) < bestD2) best = t, bestD2 = d2(a, b), at = a, to = b;
+    }
+    // End to end: a piece beside a crack (a parallel crack no instance claims) comes nearest mid-way along one.
+    if (best >= 0 && nearEnd(s, at) && nearEnd(best, to)) owner[s] = given[best];
+  }
+}
+
 NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau) {
   NetworkLengths out;
   const std::size_t nm = members.size();
@@ -431,6 +476,13 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
     const auto best = std::max_element(along.begin(), along.end());
     if (*best > 0) out.partOf[m] = static_cast<int>(best - along.begin());
   }
+
+  // A crack's piece beyond a gap in the band (where the vote kept too few of its points): a part of the band that
+  // holds no stroke any member was given or any member's points lie along. It goes to the member given the stroke
+  // it faces end to end across at most kPieceGapMm: the band is the members' traces, so it is that crack seen in
+  // the views where its points were not kept. A stroke joined to the others (a T's bar, a crossing crack no
+  // instance claims) stays out, as does a piece farther off or beside a crack.
+  if (nm > 1) giveDetachedPieces(sk, st, band, covered, widthCells, kPieceGapMm / cell, owner);
 
   for (std::size_t m = 0; m < nm; ++m) {
     const int views = out.lengths[m].views, cells = out.lengths[m].cells;

@@ -256,6 +256,45 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   CHECK_FALSE(quantify::tracesJoin(farLeft, farRight));
 }
 
+TEST_CASE("a crack's piece beyond a gap in its band joins the crack; a piece beside it does not") {
+  // The crack and a branch at x = 0 (as above), two instances cut at x = -10. No view's mask has the crack
+  // between x = 200 and 220, and the vote kept no points beyond x = 180: the last 130 mm is a piece of the band
+  // that no instance's points lie along, facing the crack's end across a 20 mm gap. A second line 40 mm beside
+  // the crack (x 60..160), in every mask and with no points, is a piece too, but beside the crack, not facing it.
+  const Polyline crack = crackLine();
+  const double truth = lengthOf(crack);
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  Polyline branch, beside;
+  const Vector3d at = crack[350];
+  const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + 35 * M_PI / 180;
+  for (double s = 0; s <= 200; s += 1) branch.push_back(at + s * Vector3d(std::cos(heading), std::sin(heading), 0));
+  for (double x = 60; x <= 160; x += 1) beside.emplace_back(x, crack[350 + static_cast<int>(x)].y() - 40, 0);
+  auto layOut = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
+                    const std::vector<Eigen::Vector3f>& own) {
+    quantify::CrackTrace t(planeOf(own, r), 0.5);
+    for (std::size_t k = 0; k < r.views.size(); ++k)
+      t.addView(static_cast<int>(k), region(r, r.views[k], lines, 9, keep), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+    return t;
+  };
+  auto gap = [](const Vector3d& p) { return p.x() >= 200 && p.x() <= 220; };
+  auto rightPoints = pointsOn(crack, -8, 180);
+  for (std::size_t i = 20; i < branch.size(); i += 3) rightPoints.push_back(branch[i].cast<float>());
+  const auto leftPoints = pointsOn(crack, -330, -60);
+  const auto right = layOut({crack, branch}, [&](const Vector3d& p) { return p.x() >= -10 && !gap(p); }, rightPoints);
+  const auto left = layOut({crack}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
+  const auto net = quantify::measureNetwork({{&left, &leftPoints}, {&right, &rightPoints}});
+  INFO("crack " << net.lengths[0].length << " (truth " << truth << "), branch " << net.lengths[1].length);
+  CHECK(std::abs(net.lengths[0].length - truth) < 0.02 * truth);  // 20 mm gap and all; without the piece 580 mm
+  CHECK(net.lengths[1].length < 160);                                  // the branch in view, not the piece
+  // The line beside the crack stays out of both.
+  const auto rightBeside = layOut({crack, branch, beside}, [&](const Vector3d& p) { return p.x() >= -10 && !gap(p); },
+                                  rightPoints);
+  const auto withBeside = quantify::measureNetwork({{&left, &leftPoints}, {&rightBeside, &rightPoints}});
+  INFO("with the line beside: crack " << withBeside.lengths[0].length << ", branch " << withBeside.lengths[1].length);
+  CHECK(std::abs(withBeside.lengths[0].length - net.lengths[0].length) < 5);
+  CHECK(std::abs(withBeside.lengths[1].length - net.lengths[1].length) < 5);
+}
+
 TEST_CASE("an area defect no view holds whole is covered whole by the views' regions on the wall") {
   // An elliptical spalling 600 x 190 mm (area pi a b) on the wall, each view's region its projection filled, as
   // run/area_traces lays the masks of the views that detected a defect larger than any one of them holds.
