@@ -132,6 +132,23 @@ bool robust(const Scene& s, std::size_t i, const vote::VoteOptions& o) {
   return true;
 }
 
+// GPU and reference counts agree at every point whose decisions are robust; returns the points left out.
+template <class Counts>
+int checkRobustPoints(const Scene& s, const vote::VoteOptions& o, const Counts& gpu, const Counts& ref) {
+  int skipped = 0;
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    if (!robust(s, i, o)) {
+      ++skipped;
+      continue;
+    }
+    INFO("point " << i);
+    CHECK(gpu[i].observations == ref[i].observations);
+    CHECK(gpu[i].anyDefect == ref[i].anyDefect);
+    CHECK(gpu[i].perClass == ref[i].perClass);
+  }
+  return skipped;
+}
+
 }  // namespace
 
 TEST_CASE("project_vote: GPU counts equal the reference's in one batch or many", "[kernels][project_vote]") {
@@ -154,16 +171,11 @@ TEST_CASE("project_vote: GPU counts equal the reference's in one batch or many",
     REQUIRE(unculled[i].perClass == ref[i].perClass);
     REQUIRE(unculled[i].anyDefect == ref[i].anyDefect);
   }
-  int skipped = 0, observedSomewhere = 0, occludedOnce = 0, defectHits = 0;
+  int observedSomewhere = 0, occludedOnce = 0, defectHits = 0;
+  const int skipped = checkRobustPoints(s, o, gpu, ref);
   for (std::size_t i = 0; i < s.points.size(); ++i) {
-    if (!robust(s, i, o)) {
-      ++skipped;
-      continue;
-    }
+    if (!robust(s, i, o)) continue;
     INFO("point " << i);
-    CHECK(gpu[i].observations == ref[i].observations);
-    CHECK(gpu[i].anyDefect == ref[i].anyDefect);
-    CHECK(gpu[i].perClass == ref[i].perClass);
     CHECK(gpuBatched[i].observations == gpu[i].observations);
     CHECK(gpuBatched[i].perClass == gpu[i].perClass);
     observedSomewhere += ref[i].observations > 0;
@@ -209,18 +221,9 @@ TEST_CASE("project_vote: merged tasks on the GPU count as the reference's unmerg
   o.taskPoints = 37;
   const auto ref = vote::countVotes(*refb, s.points, s.offsets, s.tracks, s.views, o);
   const auto gpu = vote::countVotes(*dev, s.points, s.offsets, s.tracks, s.views, o);
-  int skipped = 0, observed = 0;
-  for (std::size_t i = 0; i < s.points.size(); ++i) {
-    if (!robust(s, i, o)) {
-      ++skipped;
-      continue;
-    }
-    INFO("point " << i);
-    CHECK(gpu[i].observations == ref[i].observations);
-    CHECK(gpu[i].anyDefect == ref[i].anyDefect);
-    CHECK(gpu[i].perClass == ref[i].perClass);
-    observed += ref[i].observations > 0;
-  }
+  const int skipped = checkRobustPoints(s, o, gpu, ref);
+  int observed = 0;
+  for (const auto& c : ref) observed += c.observations > 0;
   CHECK(skipped <= 600);  // as the first test's 15 of 1001
   CHECK(observed > 20000);
 }

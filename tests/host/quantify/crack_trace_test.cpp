@@ -110,6 +110,24 @@ double seen(const Rig& r, const View& v, const Polyline& p) {
   return static_cast<double>(in) / p.size();
 }
 
+// A trace on the plane of `own`, each view's region the lines drawn where `keep` says.
+quantify::CrackTrace layOut(const Rig& r, const std::vector<Polyline>& lines,
+                            const std::function<bool(const Vector3d&)>& keep, const std::vector<Eigen::Vector3f>& own) {
+  quantify::CrackTrace t(planeOf(own, r), 0.5);
+  for (std::size_t k = 0; k < r.views.size(); ++k)
+    t.addView(static_cast<int>(k), region(r, r.views[k], lines, 9, keep), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+  return t;
+}
+
+// A 200 mm branch leaving the crack at its sample 350 (x = 0), 35 degrees off its direction there.
+Polyline branchOf(const Polyline& crack) {
+  Polyline branch;
+  const Vector3d at = crack[350];
+  const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + 35 * M_PI / 180;
+  for (double s = 0; s <= 200; s += 1) branch.push_back(at + s * Vector3d(std::cos(heading), std::sin(heading), 0));
+  return branch;
+}
+
 }  // namespace
 
 TEST_CASE("a crack no view holds whole is traced whole from its pieces, at its length on the wall") {
@@ -187,15 +205,8 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   const Polyline crack = crackLine();
   const double truth = lengthOf(crack);
   const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
-  auto layOut = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
-                    const std::vector<Eigen::Vector3f>& own) {
-    quantify::CrackTrace t(planeOf(own, r), 0.5);
-    for (std::size_t k = 0; k < r.views.size(); ++k)
-      t.addView(static_cast<int>(k), region(r, r.views[k], lines, 9, keep), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
-    return t;
-  };
   auto traceOf = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
-                     const std::vector<Eigen::Vector3f>& own) { return layOut(lines, keep, own).measure(0.5, own); };
+                     const std::vector<Eigen::Vector3f>& own) { return layOut(r, lines, keep, own).measure(0.5, own); };
   // Two instances, their points 100 mm apart, their masks split where ownership splits them (x = 0).
   const auto left = traceOf({crack}, [](const Vector3d& p) { return p.x() < 0; }, pointsOn(crack, -330, -50));
   const auto right = traceOf({crack}, [](const Vector3d& p) { return p.x() >= 0; }, pointsOn(crack, 50, 330));
@@ -209,15 +220,12 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   // before the junction, so the right instance holds the right half, the branch and those 10 mm. Measured as one
   // network, the crack runs straight through the junction and the branch ends there: the left instance is measured
   // for the whole crack, the right for the branch, and the two do not join.
-  Polyline branch;
-  const Vector3d at = crack[350];
-  const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + 35 * M_PI / 180;
-  for (double s = 0; s <= 200; s += 1) branch.push_back(at + s * Vector3d(std::cos(heading), std::sin(heading), 0));
+  const Polyline branch = branchOf(crack);
   auto withBranch = pointsOn(crack, -8, 330);
   for (std::size_t i = 20; i < branch.size(); i += 3) withBranch.push_back(branch[i].cast<float>());
   const auto leftPoints = pointsOn(crack, -330, -60);
-  const auto rightAndBranch = layOut({crack, branch}, [](const Vector3d& p) { return p.x() >= -10; }, withBranch);
-  const auto leftOfCut = layOut({crack}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
+  const auto rightAndBranch = layOut(r, {crack, branch}, [](const Vector3d& p) { return p.x() >= -10; }, withBranch);
+  const auto leftOfCut = layOut(r, {crack}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
   const auto net = quantify::measureNetwork({{&leftOfCut, &leftPoints}, {&rightAndBranch, &withBranch}});
   Polyline branchSeen;  // the views are 270 mm tall: the branch leaves them 150 mm from the crack
   for (const auto& q : branch)
@@ -237,7 +245,7 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   auto both = pointsOn(crack, -330, 330);
   const std::size_t onCrack = both.size();
   both.insert(both.end(), withBranch.begin() + static_cast<std::ptrdiff_t>(withBranch.size() - (branch.size() - 20 + 2) / 3), withBranch.end());
-  const auto whole = layOut({crack, branch}, {}, both);
+  const auto whole = layOut(r, {crack, branch}, {}, both);
   const auto kept = quantify::measureNetwork({{&whole, &both}});
   INFO("kept " << kept.lengths[0].length << " splits " << kept.splits.size());
   CHECK(std::abs(kept.lengths[0].length - truth) < 0.02 * truth);
@@ -264,30 +272,21 @@ TEST_CASE("a crack's piece beyond a gap in its band joins the crack; a piece bes
   const Polyline crack = crackLine();
   const double truth = lengthOf(crack);
   const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
-  Polyline branch, beside;
-  const Vector3d at = crack[350];
-  const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + 35 * M_PI / 180;
-  for (double s = 0; s <= 200; s += 1) branch.push_back(at + s * Vector3d(std::cos(heading), std::sin(heading), 0));
+  const Polyline branch = branchOf(crack);
+  Polyline beside;
   for (double x = 60; x <= 160; x += 1) beside.emplace_back(x, crack[350 + static_cast<int>(x)].y() - 40, 0);
-  auto layOut = [&](const std::vector<Polyline>& lines, const std::function<bool(const Vector3d&)>& keep,
-                    const std::vector<Eigen::Vector3f>& own) {
-    quantify::CrackTrace t(planeOf(own, r), 0.5);
-    for (std::size_t k = 0; k < r.views.size(); ++k)
-      t.addView(static_cast<int>(k), region(r, r.views[k], lines, 9, keep), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
-    return t;
-  };
   auto gap = [](const Vector3d& p) { return p.x() >= 200 && p.x() <= 220; };
   auto rightPoints = pointsOn(crack, -8, 180);
   for (std::size_t i = 20; i < branch.size(); i += 3) rightPoints.push_back(branch[i].cast<float>());
   const auto leftPoints = pointsOn(crack, -330, -60);
-  const auto right = layOut({crack, branch}, [&](const Vector3d& p) { return p.x() >= -10 && !gap(p); }, rightPoints);
-  const auto left = layOut({crack}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
+  const auto right = layOut(r, {crack, branch}, [&](const Vector3d& p) { return p.x() >= -10 && !gap(p); }, rightPoints);
+  const auto left = layOut(r, {crack}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
   const auto net = quantify::measureNetwork({{&left, &leftPoints}, {&right, &rightPoints}});
   INFO("crack " << net.lengths[0].length << " (truth " << truth << "), branch " << net.lengths[1].length);
   CHECK(std::abs(net.lengths[0].length - truth) < 0.02 * truth);  // 20 mm gap and all; without the piece 580 mm
   CHECK(net.lengths[1].length < 160);                                  // the branch in view, not the piece
   // The line beside the crack stays out of both.
-  const auto rightBeside = layOut({crack, branch, beside}, [&](const Vector3d& p) { return p.x() >= -10 && !gap(p); },
+  const auto rightBeside = layOut(r, {crack, branch, beside}, [&](const Vector3d& p) { return p.x() >= -10 && !gap(p); },
                                   rightPoints);
   const auto withBeside = quantify::measureNetwork({{&left, &leftPoints}, {&rightBeside, &rightPoints}});
   INFO("with the line beside: crack " << withBeside.lengths[0].length << ", branch " << withBeside.lengths[1].length);
