@@ -460,13 +460,6 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   std::vector<int> owner = assignStrokes(st, covered, bins);
   // A lone trace whose points lie along none (or that has none) is measured whole.
   if (nm == 1 && std::none_of(owner.begin(), owner.end(), [](int o) { return o >= 0; })) owner.assign(st.count, 0);
-  const StrokeMeasure measureOf(sk, st, band, dist, plane, origin, cell, span);
-  auto strokesOwnedBy = [&](int m) {
-    std::vector<int> mine;
-    for (int s = 0; s < st.count; ++s)
-      if (owner[s] == m) mine.push_back(s);
-    return mine;
-  };
   // A member given no stroke is a piece of the member whose strokes its points lie along most.
   for (std::size_t m = 0; m < nm; ++m) {
     if (std::find(owner.begin(), owner.end(), static_cast<int>(m)) != owner.end()) continue;
@@ -484,6 +477,13 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   // instance claims) stays out, as does a piece farther off or beside a crack.
   if (nm > 1) giveDetachedPieces(sk, st, band, covered, widthCells, kPieceGapMm / cell, owner);
 
+  const StrokeMeasure measureOf(sk, st, band, dist, plane, origin, cell, span);
+  auto strokesOwnedBy = [&](int m) {
+    std::vector<int> mine;
+    for (int s = 0; s < st.count; ++s)
+      if (owner[s] == m) mine.push_back(s);
+    return mine;
+  };
   for (std::size_t m = 0; m < nm; ++m) {
     const int views = out.lengths[m].views, cells = out.lengths[m].cells;
     out.lengths[m] = measureOf(strokesOwnedBy(static_cast<int>(m)));

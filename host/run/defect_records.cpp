@@ -129,9 +129,9 @@ std::vector<quantify::MeasuredView> wholeViews(int cls, const std::vector<quanti
 quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Labels& labels,
                                     const quantify::InstancePoints& pts, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
-                                    const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
-                                    const quantify::WidthCalibration* calibration, const quantify::TraceLength* trace,
-                                    const AreaTrace* areaTrace) {
+                                    const std::vector<quantify::GradeTable>& tables, const FusedOverViews& fused) {
+  const auto* trace = fused.trace;
+  const auto* width = fused.width;
   quantify::DefectRecord r;
   r.id = ci.id;
   r.cls = ci.cls;
@@ -155,8 +155,8 @@ quantify::DefectRecord defectRecord(const cluster::Instance& ci, const vote::Lab
   if (isLineClass(r.cls) && !r.views.empty()) pointLengths(r, pts, voxelMm, !whole.empty());
   if (traced) traceLengths(r, *trace);
   if (!isLineClass(r.cls) && !r.views.empty()) pointArea(r, ci, pts, voxelMm, !whole.empty());
-  if (!isLineClass(r.cls) && !r.views.empty() && areaTrace) traceArea(r, *areaTrace, !whole.empty());
-  if (isLineClass(r.cls) && width && width->profiles > 0) applyWidth(r, *width, calibration);
+  if (!isLineClass(r.cls) && !r.views.empty() && fused.area) traceArea(r, *fused.area, !whole.empty());
+  if (isLineClass(r.cls) && width && width->profiles > 0) applyWidth(r, *width, fused.calibration);
   quantify::gradeRecord(r, tables);
   return r;
 }

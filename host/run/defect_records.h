@@ -20,14 +20,18 @@ namespace dm::run {
 // less has a piece of it in its mask, the detector having missed the rest there).
 std::vector<quantify::MeasuredView> wholeViews(int cls, const std::vector<quantify::MeasuredView>& views);
 
-// `views`: the chosen views, best first, with the measured ones in `measured` (by frame). `width`: a crack's
-// width fused over its views (its per-view figures go to those views' values). `trace`: a crack's trace;
-// `areaTrace`: an area defect's extent fused over every view that detected it (area_traces.h).
+// What was fused over every view of one defect, where it was (each may be null).
+struct FusedOverViews {
+  const quantify::FusedWidth* width = nullptr;  // a crack's width (its per-view figures go to those views' values)
+  const quantify::WidthCalibration* calibration = nullptr;  // the run's width calibration, for the width's note
+  const quantify::TraceLength* trace = nullptr;  // a crack's trace
+  const AreaTrace* area = nullptr;               // an area defect's extent (area_traces.h)
+};
+
+// `views`: the chosen views, best first, with the measured ones in `measured` (by frame).
 quantify::DefectRecord defectRecord(const cluster::Instance& instance, const vote::Labels& labels,
                                     const quantify::InstancePoints& points, const std::vector<quantify::ViewHits>& views,
                                     const std::map<int, quantify::MeasuredView>& measured, double voxelMm,
-                                    const std::vector<quantify::GradeTable>& tables, const quantify::FusedWidth* width,
-                                    const quantify::WidthCalibration* calibration,
-                                    const quantify::TraceLength* trace = nullptr, const AreaTrace* areaTrace = nullptr);
+                                    const std::vector<quantify::GradeTable>& tables, const FusedOverViews& fused = {});
 
 }  // namespace dm::run

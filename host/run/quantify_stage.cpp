@@ -222,8 +222,9 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   const auto areas = cutAreaTraces(frames, recon, clusters, inst, hits, m);
   for (std::size_t i = 0; i < inst.size(); ++i)
     q.records.push_back(defectRecord(clusters.instances[i], votes.labels, inst[i], chosen[i], m.byInstance[i],
-                                     cfg.densifyOptions.voxelMm, q.tables, widths.fused[i] ? &*widths.fused[i] : nullptr,
-                                     &widths.calibration, traces[i] ? &*traces[i] : nullptr, areas[i] ? &*areas[i] : nullptr));
+                                     cfg.densifyOptions.voxelMm, q.tables,
+                                     {widths.fused[i] ? &*widths.fused[i] : nullptr, &widths.calibration,
+                                      traces[i] ? &*traces[i] : nullptr, areas[i] ? &*areas[i] : nullptr}));
   q.crops = std::move(m.crops);
   return q;
 }

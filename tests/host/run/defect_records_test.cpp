@@ -49,7 +49,7 @@ quantify::DefectRecord record(const Patch& p, const std::vector<quantify::Measur
   std::vector<quantify::ViewHits> hits;
   std::map<int, quantify::MeasuredView> measured;
   for (const auto& v : views) hits.push_back({v.frame, 100, 1000}), measured[v.frame] = v;
-  return run::defectRecord(p.instance, p.labels, p.points, hits, measured, 2.5, {}, nullptr, nullptr);
+  return run::defectRecord(p.instance, p.labels, p.points, hits, measured, 2.5, {});
 }
 
 }  // namespace
