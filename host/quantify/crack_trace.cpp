@@ -371,14 +371,21 @@ void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& ba
   cv::Mat pieceOf;
   cv::connectedComponents(band, pieceOf, 8, CV_32S);
   std::vector<int> pieceOfStroke(st.count, -1);
-  std::vector<std::vector<cv::Point>> pixels(st.count), ends(st.count);
+  struct End {
+    cv::Point at;
+    cv::Point2d into;  // the stroke's direction there, pointing into it
+  };
+  const int span = std::max(6, static_cast<int>(std::lround(3 * widthCells))), skip = static_cast<int>(widthCells / 2);
+  std::vector<std::vector<cv::Point>> pixels(st.count);
+  std::vector<std::vector<End>> ends(st.count);
   std::vector<char> claimed;  // per band piece: a stroke there was given or has a member's points along it
   for (std::size_t k = 0; k < sk.chains.size(); ++k) {
     const int s = st.strokeOf[k];
     const auto& px = sk.chains[k].pixels;
     if (s < 0 || px.empty()) continue;
     pixels[s].insert(pixels[s].end(), px.begin(), px.end());
-    ends[s].push_back(px.front()), ends[s].push_back(px.back());
+    ends[s].push_back({px.front(), directionInto(px, true, span, skip)});
+    ends[s].push_back({px.back(), directionInto(px, false, span, skip)});
     const int piece = pieceOf.at<int>(px.front());
     pieceOfStroke[s] = piece;
     if (piece >= static_cast<int>(claimed.size())) claimed.resize(piece + 1, 0);
@@ -387,8 +394,10 @@ void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& ba
     claimed[piece] = claimed[piece] || along;
   }
   auto d2 = [](cv::Point a, cv::Point b) { return double((a - b).dot(a - b)); };
-  auto nearEnd = [&](int s, cv::Point p) {
-    return std::any_of(ends[s].begin(), ends[s].end(), [&](cv::Point e) { return d2(e, p) <= widthCells * widthCells; });
+  auto endAt = [&](int s, cv::Point p) -> const End* {
+    for (const auto& e : ends[s])
+      if (d2(e.at, p) <= widthCells * widthCells) return &e;
+    return nullptr;
   };
   const std::vector<int> given = owner;
   for (int s = 0; s < st.count; ++s) {
@@ -403,7 +412,19 @@ void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& ba
           if (d2(a, b) < bestD2) best = t, bestD2 = d2(a, b), at = a, to = b;
     }
     // End to end: a piece beside a crack (a parallel crack no instance claims) comes nearest mid-way along one.
-    if (best >= 0 && nearEnd(s, at) && nearEnd(best, to)) owner[s] = given[best];
+    if (best < 0) continue;
+    const End* mine = endAt(s, at);
+    const End* theirs = endAt(best, to);
+    if (!mine || !theirs) continue;
+    // And in line: across a gap wider than the band, the gap runs on from the crack's end (within 45 degrees of
+    // its direction there) and into the piece's, where the piece is long enough to have one (an L's arm, a crack
+    // leaving sideways, stays out).
+    const cv::Point2d gap(at - to);
+    const double g = cv::norm(gap), cos45 = std::sqrt(0.5);
+    const bool pieceHasDirection = static_cast<int>(pixels[s].size()) >= 2 * span;
+    if (g > widthCells && (-theirs->into.dot(gap) < cos45 * g || (pieceHasDirection && mine->into.dot(gap) < cos45 * g)))
+      continue;
+    owner[s] = given[best];
   }
 }
 

@@ -292,6 +292,13 @@ TEST_CASE("a crack's piece beyond a gap in its band joins the crack; a piece bes
   INFO("with the line beside: crack " << withBeside.lengths[0].length << ", branch " << withBeside.lengths[1].length);
   CHECK(std::abs(withBeside.lengths[0].length - net.lengths[0].length) < 5);
   CHECK(std::abs(withBeside.lengths[1].length - net.lengths[1].length) < 5);
+  // So does a line leaving sideways 30 mm from the crack's left end (an L's arm, 80 mm, no points).
+  Polyline sideways;
+  for (double y = 30; y <= 110; y += 1) sideways.emplace_back(crack.front().x(), crack.front().y() + y, 0);
+  const auto leftL = layOut(r, {crack, sideways}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
+  const auto withL = quantify::measureNetwork({{&leftL, &leftPoints}, {&right, &rightPoints}});
+  INFO("with the L: crack " << withL.lengths[0].length);
+  CHECK(std::abs(withL.lengths[0].length - net.lengths[0].length) < 5);
 }
 
 TEST_CASE("an area defect no view holds whole is covered whole by the views' regions on the wall") {
