@@ -362,6 +362,8 @@ class StrokeMeasure {
 
 }  // namespace
 
+namespace {
+
 // The farthest gap (mm) across which a detached piece of the band joins a crack (issue 16's "gaps of a few cm").
 constexpr double kPieceGapMm = 60;
 
@@ -427,6 +429,8 @@ void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& ba
     owner[s] = given[best];
   }
 }
+
+}  // namespace
 
 NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau) {
   NetworkLengths out;
@@ -496,7 +500,7 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   // it faces end to end across at most kPieceGapMm: the band is the members' traces, so it is that crack seen in
   // the views where its points were not kept. A stroke joined to the others (a T's bar, a crossing crack no
   // instance claims) stays out, as does a piece farther off or beside a crack.
-  if (nm > 1) giveDetachedPieces(sk, st, band, covered, widthCells, kPieceGapMm / cell, owner);
+  giveDetachedPieces(sk, st, band, covered, widthCells, kPieceGapMm / cell, owner);
 
   const StrokeMeasure measureOf(sk, st, band, dist, plane, origin, cell, span);
   auto strokesOwnedBy = [&](int m) {

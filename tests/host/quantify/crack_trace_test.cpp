@@ -285,6 +285,11 @@ TEST_CASE("a crack's piece beyond a gap in its band joins the crack; a piece bes
   INFO("crack " << net.lengths[0].length << " (truth " << truth << "), branch " << net.lengths[1].length);
   CHECK(std::abs(net.lengths[0].length - truth) < 0.02 * truth);  // 20 mm gap and all; without the piece 580 mm
   CHECK(net.lengths[1].length < 160);                                  // the branch in view, not the piece
+  // A lone trace with the same gap (one instance, its points short of the gap) is measured whole too.
+  auto lonePoints = pointsOn(crack, -330, 180);
+  const auto lone = layOut(r, {crack}, [&](const Vector3d& p) { return !gap(p); }, lonePoints).measure(0.5, lonePoints);
+  INFO("lone trace " << lone.length);
+  CHECK(std::abs(lone.length - truth) < 0.02 * truth);
   // The line beside the crack stays out of both.
   const auto rightBeside = layOut(r, {crack, branch, beside}, [&](const Vector3d& p) { return p.x() >= -10 && !gap(p); },
                                   rightPoints);
