@@ -296,11 +296,11 @@ cv::Mat networkBand(const std::vector<NetworkMember>& members, const TracePlane&
 // the last disc the band holds, that far short of its tip); the band's median width along them.
 class StrokeMeasure {
  public:
-  // `dist`: the band's distance transform.
-  StrokeMeasure(const Skeleton& sk, const Strokes& st, const cv::Mat& band, const cv::Mat& dist, const TracePlane& plane,
+  // `pieceOf`: the band's connected pieces (labels); `dist`: its distance transform.
+  StrokeMeasure(const Skeleton& sk, const Strokes& st, const cv::Mat& pieceOf, const cv::Mat& dist, const TracePlane& plane,
                 cv::Point origin, double cell, int span)
-      : sk_(sk), st_(st), plane_(plane), origin_(origin), cell_(cell), span_(span), deg_(sk.nodes.size(), 0), dist_(dist) {
-    cv::connectedComponents(band, pieceOf_, 8, CV_32S);
+      : sk_(sk), st_(st), plane_(plane), origin_(origin), cell_(cell), span_(span), deg_(sk.nodes.size(), 0), dist_(dist),
+        pieceOf_(pieceOf) {
     lengths_ = chainLengths(sk, cell, &smoothed_);
     // A node's degree over the strokes' chains: a chain inside a junction (the thinning's knot where a ragged band
     // ends) does not keep a stroke's end from being free.
@@ -355,7 +355,7 @@ class StrokeMeasure {
   int span_;
   std::vector<int> deg_;
   const cv::Mat& dist_;
-  cv::Mat pieceOf_;
+  const cv::Mat& pieceOf_;
   std::vector<double> lengths_;
   std::vector<std::vector<cv::Point2d>> smoothed_;
 };
@@ -368,10 +368,9 @@ namespace {
 constexpr double kPieceGapMm = 60;
 
 // measureNetwork's rule for detached pieces (see there); `gapCells` the farthest gap in raster cells.
-void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& band, const std::vector<std::vector<int>>& covered,
+// `pieceOf`: the band's connected pieces (labels).
+void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& pieceOf, const std::vector<std::vector<int>>& covered,
                         double widthCells, double gapCells, std::vector<int>& owner) {
-  cv::Mat pieceOf;
-  cv::connectedComponents(band, pieceOf, 8, CV_32S);
   std::vector<int> pieceOfStroke(st.count, -1);
   struct End {
     cv::Point at;
@@ -500,9 +499,11 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   // it faces end to end across at most kPieceGapMm: the band is the members' traces, so it is that crack seen in
   // the views where its points were not kept. A stroke joined to the others (a T's bar, a crossing crack no
   // instance claims) stays out, as does a piece farther off or beside a crack.
-  giveDetachedPieces(sk, st, band, covered, widthCells, kPieceGapMm / cell, owner);
+  cv::Mat pieceOf;  // the band's connected pieces
+  cv::connectedComponents(band, pieceOf, 8, CV_32S);
+  giveDetachedPieces(sk, st, pieceOf, covered, widthCells, kPieceGapMm / cell, owner);
 
-  const StrokeMeasure measureOf(sk, st, band, dist, plane, origin, cell, span);
+  const StrokeMeasure measureOf(sk, st, pieceOf, dist, plane, origin, cell, span);
   auto strokesOwnedBy = [&](int m) {
     std::vector<int> mine;
     for (int s = 0; s < st.count; ++s)
