@@ -429,6 +429,22 @@ void giveDetachedPieces(const Skeleton& sk, const Strokes& st, const cv::Mat& pi
   }
 }
 
+// Per member, the member it is a piece of, -1 for none: a member given no stroke (`owner`, per stroke) is a piece of
+// the member whose strokes its points lie along most (`covered`, per member and stroke).
+std::vector<int> piecesOfMembers(const std::vector<int>& owner, const std::vector<std::vector<int>>& covered) {
+  const std::size_t nm = covered.size();
+  std::vector<int> partOf(nm, -1);
+  for (std::size_t m = 0; m < nm; ++m) {
+    if (std::find(owner.begin(), owner.end(), static_cast<int>(m)) != owner.end()) continue;
+    std::vector<int> along(nm, 0);
+    for (std::size_t s = 0; s < owner.size(); ++s)
+      if (owner[s] >= 0) along[owner[s]] += covered[m][s];
+    const auto best = std::max_element(along.begin(), along.end());
+    if (*best > 0) partOf[m] = static_cast<int>(best - along.begin());
+  }
+  return partOf;
+}
+
 }  // namespace
 
 NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau) {
@@ -484,15 +500,7 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   std::vector<int> owner = assignStrokes(st, covered, bins);
   // A lone trace whose points lie along none (or that has none) is measured whole.
   if (nm == 1 && std::none_of(owner.begin(), owner.end(), [](int o) { return o >= 0; })) owner.assign(st.count, 0);
-  // A member given no stroke is a piece of the member whose strokes its points lie along most.
-  for (std::size_t m = 0; m < nm; ++m) {
-    if (std::find(owner.begin(), owner.end(), static_cast<int>(m)) != owner.end()) continue;
-    std::vector<int> along(nm, 0);
-    for (int s = 0; s < st.count; ++s)
-      if (owner[s] >= 0) along[owner[s]] += covered[m][s];
-    const auto best = std::max_element(along.begin(), along.end());
-    if (*best > 0) out.partOf[m] = static_cast<int>(best - along.begin());
-  }
+  out.partOf = piecesOfMembers(owner, covered);
 
   // A crack's piece beyond a gap in the band (where the vote kept too few of its points): a part of the band that
   // holds no stroke any member was given or any member's points lie along. It goes to the member given the stroke
