@@ -22,6 +22,17 @@ int keyB(std::int64_t k) { return static_cast<int>(static_cast<std::int32_t>(k &
 // A pixel whose depth is this far off the plane is on another surface (an edge, a step) and not laid.
 double offPlaneTolerance(double z) { return 20 + 0.03 * z; }
 
+// Whether a region is under CrackTrace::kPatchRatio times as long as it is wide: its width the largest disc it holds,
+// its length its area over that width (a stretch of a crack whose mask widens somewhere only comes out shorter).
+bool isPatch(const cv::Mat& raster) {
+  cv::Mat dist;
+  cv::distanceTransform(raster, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  double widest = 0;
+  cv::minMaxLoc(dist, nullptr, &widest);
+  const double width = std::max(1.0, 2 * widest), length = cv::countNonZero(raster) / width;
+  return length < CrackTrace::kPatchRatio * width;
+}
+
 }  // namespace
 
 TracePlane tracePlane(const Vector3d& centroid, const Eigen::Matrix3d& axes, const Vector3d& extent, const Vector3d& towardCameras) {
@@ -38,7 +49,7 @@ TracePlane tracePlane(const Vector3d& centroid, const Eigen::Matrix3d& axes, con
   return p;
 }
 
-CrackTrace::CrackTrace(const TracePlane& plane, double cellMm) : plane_(plane), cell_(cellMm) {
+CrackTrace::CrackTrace(const TracePlane& plane, double cellMm, bool line) : plane_(plane), cell_(cellMm), line_(line) {
   if (!(cellMm > 0)) throw std::invalid_argument("crack trace: the cell must be > 0 mm");
 }
 
@@ -95,6 +106,7 @@ void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float
       if (r[x]) v.cells.push_back(key(x + cb.x, y + cb.y));
   }
   std::sort(v.cells.begin(), v.cells.end());
+  v.patch = isPatch(raster);
   // A coarse copy of the depth, about 240 samples across, for the test that a cell is in this view's sight.
   v.stride = std::max(1, cam.width / 240);
   v.coarseDepth.create((cam.height + v.stride - 1) / v.stride, (cam.width + v.stride - 1) / v.stride, CV_32F);
@@ -120,6 +132,7 @@ std::vector<TraceCell> CrackTrace::keptCells(double tau) const {
   for (const auto& v : views_) all.insert(all.end(), v.cells.begin(), v.cells.end());
   std::sort(all.begin(), all.end());
   // Runs of equal keys: a cell's hits are its run's length (each view lists a cell once).
+  const bool anyStretch = line_ && std::any_of(views_.begin(), views_.end(), [](const View& v) { return !v.patch; });
   std::vector<TraceCell> keep;
   for (std::size_t i = 0; i < all.size();) {
     std::size_t j = i;
@@ -134,7 +147,8 @@ std::vector<TraceCell> CrackTrace::keptCells(double tau) const {
     if (c.hits < static_cast<int>(views_.size())) {
       c.seen = 0;
       for (const auto& v : views_)
-        if (std::binary_search(v.cells.begin(), v.cells.end(), c.key) || sees(v, c.world)) ++c.seen;
+        if (std::binary_search(v.cells.begin(), v.cells.end(), c.key) || (!(v.patch && anyStretch) && sees(v, c.world)))
+          ++c.seen;
     }
     if (c.hits >= tau * c.seen) keep.push_back(c);
   }

@@ -4,7 +4,8 @@
 // than another crack's) is laid on the crack's plane as cells; a cell is the crack's where at least `tau` of the
 // views that detected the crack and see that cell have it, so a crack no view sees whole, or whose best view holds
 // a piece, is traced whole, and what one view's mask adds alone (a stroke beside it, a jittered outline) is voted
-// out. Its length is the trace's skeleton's, smoothed as the image skeletons are.
+// out. A view whose part is only a patch (where another crack crosses this one) did not detect this crack and
+// does not vote against the rest of it. Its length is the trace's skeleton's, smoothed as the image skeletons are.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -66,8 +67,12 @@ struct TraceCell {
 
 class CrackTrace {
  public:
-  // `cellMm`: the raster's cell edge on the surface (about a pixel's footprint there).
-  CrackTrace(const TracePlane& plane, double cellMm);
+  // `cellMm`: the raster's cell edge on the surface (about a pixel's footprint there). `line`: a crack's trace, where
+  // a view whose part is a patch about as long as it is wide (under kPatchRatio) did not see the crack as a crack
+  // (it holds another crack's mask where the two cross, or a speck) and votes only for the cells it has, not against
+  // the rest, while any view holds a stretch; false: an area's extent, where every view's part is a patch.
+  CrackTrace(const TracePlane& plane, double cellMm, bool line = true);
+  static constexpr double kPatchRatio = 3;
 
   // One view's part of the crack. `region`: CV_8U, non-zero on the crack's pixels, the camera's size; `depth`: the
   // aligned depth there (mm, 0 = none, row-major; empty for a view without depth); `rays`: the camera's undistorted
@@ -107,6 +112,7 @@ class CrackTrace {
     cv::Mat coarseDepth;  // CV_32F, every `stride`-th pixel's depth, for the test that a cell is in sight
     int stride = 1;
     std::vector<std::int64_t> cells;  // sorted keys of the cells its region covers
+    bool patch = false;  // its cells are under kPatchRatio times as long as they are wide
   };
   bool sees(const View& v, const Eigen::Vector3d& world) const;
   // The world point at plane coordinates (u, v) (mm).
@@ -114,6 +120,7 @@ class CrackTrace {
 
   TracePlane plane_;
   double cell_;
+  bool line_;
   std::vector<View> views_;
   std::vector<std::int64_t> excluded_;  // sorted
 };

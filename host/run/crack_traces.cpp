@@ -29,7 +29,7 @@ quantify::CrackTrace newTrace(const FrameSet& frames, const Reconstruction& reco
     std::nth_element(footprint.begin(), footprint.begin() + footprint.size() / 2, footprint.end());
     cell = std::max(cell, footprint[footprint.size() / 2]);
   }
-  return quantify::CrackTrace(quantify::tracePlane(ci.centroid, ci.axes, ci.extent, toward), cell);
+  return quantify::CrackTrace(quantify::tracePlane(ci.centroid, ci.axes, ci.extent, toward), cell, isLineClass(ci.cls));
 }
 
 void layFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const FrameProduct& p,

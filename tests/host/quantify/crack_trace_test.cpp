@@ -201,6 +201,54 @@ TEST_CASE("a crossing crack no instance claims stays out of the crack's length")
   CHECK(all.length > truth + 0.8 * lengthOf(bar));
 }
 
+TEST_CASE("a view that holds the crack only where another crosses it does not vote against the rest") {
+  // The crack is masked by four views that each hold a stretch of it. Three more views see its left half but
+  // detected only crack B, which crosses it at x = -150: their part of this crack is the piece of B's mask nearer
+  // this crack's line than B's (as quantify::wholeRegions hands it), a patch about as long as it is wide.
+  const Polyline crack = crackLine();
+  const double truth = lengthOf(crack);
+  Polyline b;
+  for (double y = -120; y <= 120; y += 1) b.emplace_back(-150 + 0.1 * y, crack[200].y() + y, 0);
+  const Rig r = rig({-260, -90, 90, 260, -250, -230, -210}, {0, 15, -15, 5, 0, 10, -10});
+  auto distance = [](const Polyline& line, const Vector3d& q) {
+    double best = 1e30;
+    for (const auto& p : line) best = std::min(best, (p - q).norm());
+    return best;
+  };
+  // B's mask in view k, kept where a pixel's point on the wall is nearer this crack than B.
+  auto crossing = [&](std::size_t k) {
+    cv::Mat m = region(r, r.views[k], {b});
+    const geom::Pose& pose = r.views[k].pose;
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x) {
+        if (!m.at<uchar>(y, x)) continue;
+        const auto ray = r.rays[static_cast<std::size_t>(y) * r.cam.width + x];
+        const Vector3d d = pose.R.transpose() * Vector3d(ray.x, ray.y, 1), c = pose.center();
+        const Vector3d q = c - c.z() / d.z() * d;
+        if (distance(crack, q) >= distance(b, q)) m.at<uchar>(y, x) = 0;
+      }
+    return m;
+  };
+  const auto own = pointsOn(crack, -180, 180);
+  auto traceWith = [&](const std::function<cv::Mat(std::size_t)>& late) {
+    quantify::CrackTrace t(planeOf(own, r), 0.5);
+    for (std::size_t k = 0; k < r.views.size(); ++k)
+      t.addView(static_cast<int>(k), k < 4 ? region(r, r.views[k], {crack}) : late(k), r.views[k].depth, r.rays, r.cam,
+                r.views[k].pose);
+    return t.measure(0.5, own);
+  };
+  for (std::size_t k = 4; k < r.views.size(); ++k) REQUIRE(cv::countNonZero(crossing(k)) > 50);
+  const auto t = traceWith(crossing);
+  INFO("with the crossing's patches: " << t.length << " truth " << truth);
+  CHECK(std::abs(t.length - truth) < 0.02 * truth);  // 200 mm short if their silence on the left end counted
+  // Views that hold a stretch of this crack (x -170..-130) and not its left end vote that end out.
+  const auto s = traceWith([&](std::size_t k) {
+    return region(r, r.views[k], {crack}, 9, [](const Vector3d& p) { return p.x() > -170 && p.x() < -130; });
+  });
+  INFO("with stretches: " << s.length);
+  CHECK(s.length < truth - 100);
+}
+
 TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   const Polyline crack = crackLine();
   const double truth = lengthOf(crack);
@@ -323,14 +371,14 @@ TEST_CASE("an area defect no view holds whole is covered whole by the views' reg
   for (double x = -120; x <= 120; x += 6)
     for (double y = -60; y <= 60; y += 6) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
   const double cell = 2;
-  quantify::CrackTrace trace(planeOf(pts, r), cell);
+  quantify::CrackTrace trace(planeOf(pts, r), cell, false);
   for (std::size_t k = 0; k < r.views.size(); ++k) {
     cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
     std::vector<cv::Point> px;
     for (const auto& q : outline)
       if (const auto p = r.cam.project(r.views[k].pose.apply(q))) px.emplace_back(cvRound(p->x()), cvRound(p->y()));
     cv::fillPoly(m, std::vector<std::vector<cv::Point>>{px}, 255);
-    quantify::CrackTrace one(planeOf(pts, r), cell);
+    quantify::CrackTrace one(planeOf(pts, r), cell, false);
     one.addView(0, m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
     CHECK(one.keptCells(0.5).size() * cell * cell < 0.8 * truth);  // no view holds it whole
     trace.addView(static_cast<int>(k), m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
