@@ -39,6 +39,7 @@ add_executable(defectmap_tests
   host/io/readers_fuzz_test.cpp
   host/quantify/crack_test.cpp
   host/quantify/crack_profile_test.cpp
+  host/quantify/crack_width_test.cpp
   host/quantify/crack_strokes_test.cpp
   host/quantify/crack_trace_test.cpp
   host/quantify/bar_fit_test.cpp

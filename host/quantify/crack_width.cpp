@@ -15,7 +15,7 @@ namespace {
 using Eigen::Vector3d;
 
 constexpr double kCellMm = 5;        // fusion cells on the crack's surface
-constexpr int kMinResolved = 3;      // resolved stretches for a crack's own contrast
+constexpr int kMinResolved = 3;      // places (cells) resolved for a crack's own contrast
 constexpr int kMinBlurStretches = 10; // wide stretches for the run's blur
 constexpr double kMinCalibrationContrast = 0.3;
 
@@ -81,14 +81,19 @@ bool calibrates(const Stretch& st) {
   return st.fit->width >= 2.5 * st.fit->blur && st.fit->blurSigma < 0.15 * st.fit->blur;
 }
 
-// Refit with the run's blur held, then the crack's contrast from the stretches where C and w are apart: their
-// median, its error from their spread and a floor for what the fits do not see (the crack's own variation).
+// Refit with the run's blur held, then the crack's contrast from the places (cells) where C and w are apart, each
+// the median of its views' stretches there (a dark spot on a thin crack, a pore or a tie hole, seen in three views
+// is one place, not three resolved stretches): their median, its error from their spread and a floor for what the
+// fits do not see (the crack's own variation).
 void contrastOf(CrackContrast& c, double blur, double blurSigma) {
-  std::vector<double> cs, blurPart;
+  std::map<std::uint64_t, std::vector<double>> byCell;
+  std::vector<double> blurPart;
   for (auto& st : c.stretches) {
     if (blur > 0) st.fit = fitBar(st.stack, blur, blurSigma, st.noise);
-    if (calibrates(st)) cs.push_back(st.fit->contrast), blurPart.push_back(st.fit->contrastBlurSigma);
+    if (calibrates(st)) byCell[st.cell].push_back(st.fit->contrast), blurPart.push_back(st.fit->contrastBlurSigma);
   }
+  std::vector<double> cs;
+  for (const auto& [cell, v] : byCell) cs.push_back(median(v));
   c.resolved = static_cast<int>(cs.size());
   if (cs.empty()) return;
   c.contrast = std::min(median(cs), 1.0);
@@ -306,8 +311,8 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
       for (const auto& p : v.m->profiles)
         D.push_back(p.profile.deficitPx), sumD += p.profile.deficitPx, hw.push_back(p.profile.windowPx),
             fw.push_back(p.profile.fwhmPx), noise.push_back(p.profile.noise);
-    spdlog::debug("width: {} views, {} profiles, {} cells; contrast {:.3f} +- {:.3f} ({}; its own {:.3f} +- {:.3f}, {} of {} "
-                  "stretches resolved, blur {:.2f} +- {:.2f} px); deficit median {:.3f} mean {:.3f} px, window {:.1f} px, fwhm {:.1f} px, noise {:.3f} "
+    spdlog::debug("width: {} views, {} profiles, {} cells; contrast {:.3f} +- {:.3f} ({}; its own {:.3f} +- {:.3f}, resolved at {} places of {} "
+                  "stretches, blur {:.2f} +- {:.2f} px); deficit median {:.3f} mean {:.3f} px, window {:.1f} px, fwhm {:.1f} px, noise {:.3f} "
                   "-> mean {:.3f} +- {:.3f} mm",
                   f.views, f.profiles, f.cells, c, cSigma, f.contrastSource, own.contrast, own.sigma, own.resolved, own.stretches.size(), cal.blurPx, cal.blurSigmaPx, median(D),
                   sumD / D.size(), median(hw), median(fw), median(noise), f.mean.value, f.mean.uncertainty);

@@ -3,7 +3,8 @@
 // blurred-bar model fitted to each stack (bar_fit.h): its deficit C w always, and C and w apart where the bar is
 // at least two blurs wide. The run's blur comes first, from the stretches wide enough to show it with the blur
 // free (at least ten over the run); every stretch is then fitted again with it held, its uncertainty carried.
-// A crack's contrast is the median over its resolved stretches (dark enough for a crack, C >= 0.3); a crack
+// A crack's contrast is the median over the places (5 mm cells) where it is resolved (dark enough for a crack,
+// C >= 0.3; each place the median of its views' stretches there), at least three of them; a crack
 // that is never resolved takes the run's other cracks' median, with their spread (or what cracks span) as its
 // uncertainty; only a run where no crack is resolved falls back to the configured reflectance, with an interval
 // wide enough for any concrete. A stretch's width is its deficit over the contrast, where it resolves its own
@@ -46,8 +47,8 @@ struct Stretch {
 // A crack's contrast where it is resolved, and its stretches.
 struct CrackContrast {
   double contrast = 0, sigma = 1;  // C and its 1-sigma
-  bool shown = false;              // enough resolved stretches to use it
-  int profiles = 0, resolved = 0;  // profiles, and the stretches where C and w are apart
+  bool shown = false;              // resolved at enough places to use it
+  int profiles = 0, resolved = 0;  // profiles, and the places (cells) where C and w are apart
   std::vector<Stretch> stretches;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero(), u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  // plane
 };
