@@ -184,6 +184,17 @@ std::vector<std::optional<quantify::TraceLength>> regroupByTraces(const FrameSet
   return traces;
 }
 
+// Each crack's points with its trace's line (about a point per mm, quantify::TraceLength::line) added; the other
+// instances as they are.
+std::vector<InstancePoints> alongTraces(const std::vector<InstancePoints>& inst,
+                                        const std::vector<std::optional<quantify::TraceLength>>& traces) {
+  std::vector<InstancePoints> out = inst;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (isLineClass(out[i].cls) && i < traces.size() && traces[i])
+      for (const auto& q : traces[i]->line) out[i].points.push_back(q.cast<float>());
+  return out;
+}
+
 }  // namespace
 
 Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
@@ -201,10 +212,15 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   auto hits = viewHits(frames, recon, inst);
   const auto traces = regroupByTraces(frames, recon, cloud, cfg.minSize.crackLengthMm, q.clusters, inst, hits);
   const cluster::ClusterResult& clusters = q.clusters;
+  // A crack is measured along its trace, not only where its points are: the vote keeps a point where half the
+  // views that see it detected it, so a crack's points stop short of its thin ends, which its trace reaches.
+  const auto seeds = alongTraces(inst, traces);
+  const auto seedHits = viewHits(frames, recon, seeds);
   std::map<int, std::vector<std::pair<int, ViewHits>>> byFrame;  // frame -> (instance, hits)
   std::vector<std::vector<ViewHits>> chosen(inst.size());
   for (std::size_t i = 0; i < inst.size(); ++i) {
-    chosen[i] = quantify::bestViews(hits[i], isLineClass(inst[i].cls) ? cfg.widthViews : cfg.measureViews);
+    const bool line = isLineClass(inst[i].cls);
+    chosen[i] = quantify::bestViews(line ? seedHits[i] : hits[i], line ? cfg.widthViews : cfg.measureViews);
     for (const auto& h : chosen[i]) byFrame[h.frame].push_back({static_cast<int>(i), h});
   }
   Measurements m;
@@ -214,7 +230,7 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
     Progress bar("measure", byFrame.size());
     for (const auto& [frame, list] : byFrame) {
       FrameProduct p = frames.load(frame, kImage | kClasses | kDepth | kArea);
-      measureFrame(ctx, frames, recon, frame, p, list, inst, chosen, clusters, crackOptions, m);
+      measureFrame(ctx, frames, recon, frame, p, list, seeds, chosen, clusters, crackOptions, m);
       bar.tick();
     }
   }

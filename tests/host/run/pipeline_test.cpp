@@ -187,6 +187,28 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
   CHECK(inside >= 0.8 * widths);
 }
 
+TEST_CASE("run: a crack's width is measured along its whole trace and not only where its points are", "[run][quantify][slow]") {
+  // The simulated detector's masks: the vote keeps a crack's point where half the views that see it detected it,
+  // so a crack's points stop short of its thin ends, which its trace (fused over every view) reaches. Its widths
+  // are measured in the views of its trace and along it: their cells span the trace from end to end.
+  const auto ds = test::ciDataset(1280, 720, 256, false, 6);
+  const auto out = freshOut("width-along-trace");
+  run::runPipeline(config(ds.datasetJson, out, "ref"));
+  const json defects = json::parse(test::slurp(out / "defects.json"));
+  int traced = 0;
+  for (const auto& d : defects["defects"]) {
+    if (d["class_name"] != "crack" || d["length_source"] != "trace" || !d.contains("width_calibration")) continue;
+    const auto& along = d["width_calibration"]["width_along"];
+    REQUIRE(!along.empty());
+    const double span = along.back()[0].get<double>() + 5, ends = d["measurements"]["end_to_end_mm"]["value"].get<double>();
+    const double points = d["measurements"]["end_to_end_points_mm"]["value"].get<double>();
+    INFO("crack " << d["id"] << ": widths over " << span << " mm, its trace " << ends << " mm end to end, its points " << points);
+    CHECK(span >= 0.9 * ends);
+    ++traced;
+  }
+  CHECK(traced >= 3);
+}
+
 TEST_CASE("eval aligns a run in another frame (as COLMAP's) to the ground truth by its cameras", "[run][eval][slow]") {
   const auto ds = test::ciDataset(512, 288, 128, false);
   const auto out = freshOut("eval-frame"), moved = freshOut("eval-frame-moved");
