@@ -116,11 +116,17 @@ void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float
   views_.push_back(std::move(v));
 }
 
-bool CrackTrace::sees(const View& v, const Vector3d& world) const {
+bool CrackTrace::seesPast(const Vector3d& world) const {
+  return std::any_of(views_.begin(), views_.end(), [&](const View& v) {
+    return sees(v, world, std::max(kPastEndMarginPx, kPastEndMarginShare * std::min(v.camera.width, v.camera.height)));
+  });
+}
+
+bool CrackTrace::sees(const View& v, const Vector3d& world, double marginPx) const {
   const Vector3d pc = v.pose.apply(world);
   if (!(pc.z() > 0) || (pc.x() * pc.x() + pc.y() * pc.y()) / (pc.z() * pc.z()) > v.maxRadius2) return false;
   const auto px = v.camera.project(pc);
-  if (!px || !v.camera.inside(*px, 2)) return false;
+  if (!px || !v.camera.inside(*px, marginPx)) return false;
   const int x = std::clamp(static_cast<int>(std::lround(px->x() / v.stride)), 0, v.coarseDepth.cols - 1);
   const int y = std::clamp(static_cast<int>(std::lround(px->y() / v.stride)), 0, v.coarseDepth.rows - 1);
   const float dz = v.coarseDepth.at<float>(y, x);
@@ -554,6 +560,16 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
     split.length.views = out.lengths[best].views;
     out.splits.push_back(std::move(split));
   }
+  // Whether some view that detected a member saw past each free end: where none did, the crack may run on beyond
+  // what was surveyed, and its length is a lower bound.
+  auto markEnds = [&](TraceLength& t) {
+    for (auto& e : t.ends) {
+      const Vector3d past = e.at + e.outward * (e.radiusMm + CrackTrace::kPastEndMm);
+      e.inSight = std::any_of(members.begin(), members.end(), [&](const NetworkMember& m) { return m.trace->seesPast(past); });
+    }
+  };
+  for (auto& l : out.lengths) markEnds(l);
+  for (auto& sp : out.splits) markEnds(sp.length);
   return out;
 }
 

@@ -36,6 +36,7 @@ struct TraceEnd {
   Eigen::Vector3d at = Eigen::Vector3d::Zero();       // the skeleton's end (world mm)
   Eigen::Vector3d outward = Eigen::Vector3d::Zero();  // the trace's direction there, leaving it (unit)
   double radiusMm = 0;                                // the band's half-width there (added to the length)
+  bool inSight = true;  // a view that detected the crack saw past it (CrackTrace::seesPast); false: the crack may run on
 };
 
 struct TraceLength {
@@ -99,6 +100,11 @@ class CrackTrace {
   // the views that did not see the crack's points.
   std::vector<Eigen::Vector3f> keptPoints(double tau, int step = 1) const;
   bool hasFrame(int frame) const;
+  // Whether a view that added a part sees `world` (depth permitting) clear of its image border (kPastEndMarginPx, or
+  // kPastEndMarginShare of the image's shorter side): tested kPastEndMm beyond a free end, whether the crack was
+  // seen to stop there.
+  bool seesPast(const Eigen::Vector3d& world) const;
+  static constexpr double kPastEndMm = 10, kPastEndMarginPx = 8, kPastEndMarginShare = 0.02;
   int views() const { return static_cast<int>(views_.size()); }
   const TracePlane& plane() const { return plane_; }
   double cellMm() const { return cell_; }
@@ -114,7 +120,7 @@ class CrackTrace {
     std::vector<std::int64_t> cells;  // sorted keys of the cells its region covers
     bool patch = false;  // its cells are under kPatchRatio times as long as they are wide
   };
-  bool sees(const View& v, const Eigen::Vector3d& world) const;
+  bool sees(const View& v, const Eigen::Vector3d& world, double marginPx = 2) const;
   // The world point at plane coordinates (u, v) (mm).
   Eigen::Vector3d onPlane(double u, double v) const { return plane_.origin + u * plane_.u + v * plane_.v; }
 

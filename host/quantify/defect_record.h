@@ -59,6 +59,7 @@ struct DefectRecord {
   bool belowResolution = false;
   double resolutionLimitMm = 0;
   std::string lengthSource;  // cracks: "image" (a view sees it whole) or "points" (no view holds it whole)
+  int openEnds = 0;          // cracks traced: free ends no view that detected it saw past (its length a lower bound)
   std::string areaSource;    // area defects: "image", or "points" (every view cuts it and its points cover more)
   std::optional<WidthInfo> width;  // cracks
   std::vector<Grade> grades;

@@ -74,6 +74,7 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
     if (isLineClass(d.cls)) {
       e["resolution_limit_mm"] = d.resolutionLimitMm;
       e["length_source"] = d.lengthSource.empty() ? json(nullptr) : json(d.lengthSource);
+      e["length_open_ends"] = d.openEnds;
       if (d.width)
         e["width_calibration"] = {{"interior_reflectance", d.width->interiorReflectance},
                                   {"interior_reflectance_uncertainty", d.width->reflectanceUncertainty},

@@ -273,7 +273,10 @@ void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const Ht
   if (isLineClass(d.cls)) {
     row("length (mm)", measured(d, "length_mm", 1) + (d.lengthSource == "points"  ? " (from its points: no view holds it whole)"
                                                        : d.lengthSource == "trace" ? " (its trace fused over every view that detected it)"
-                                                                                   : ""));
+                                                                                   : "") +
+                            (d.openEnds > 0 ? std::string(", at least: ") + (d.openEnds == 1 ? "one end runs" : "both ends run") +
+                                                  " beyond what the views saw"
+                                            : ""));
     row("end to end (mm)", measured(d, "end_to_end_mm", 1));
     row("mean width (mm)", d.belowResolution ? "&lt; " + fmt(d.resolutionLimitMm, 2) + " (below what the images resolve)"
                                              : measured(d, "mean_width_mm", 2));

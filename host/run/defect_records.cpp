@@ -50,6 +50,7 @@ void traceLengths(quantify::DefectRecord& r, const quantify::TraceLength& t) {
   if (!hasLength) r.values.push_back({"length_mm", t.length, u, "mm"});
   if (!hasEnds) r.values.push_back({"end_to_end_mm", t.endToEnd, ue, "mm"});
   r.lengthSource = "trace";
+  r.openEnds = static_cast<int>(std::count_if(t.ends.begin(), t.ends.end(), [](const quantify::TraceEnd& e) { return !e.inSight; }));
 }
 
 // An area defect's area from its points beside the images' (and instead of them when every view cuts the defect

@@ -354,6 +354,26 @@ TEST_CASE("a crack's piece beyond a gap in its band joins the crack; a piece bes
   CHECK(std::abs(withL.lengths[0].length - net.lengths[0].length) < 5);
 }
 
+TEST_CASE("a crack that runs out of every view has an open end: its length is a lower bound") {
+  // The crack runs from x = -350 to 700 mm; the views see x up to about 500. Its left end is seen, with wall
+  // beyond it; its right end is where the last view's image stops.
+  const Polyline crack = crackLine(-350, 700);
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  const auto own = pointsOn(crack, -180, 180);
+  const auto t = layOut(r, {crack}, {}, own).measure(0.5, own);
+  REQUIRE(t.ends.size() == 2);
+  for (const auto& e : t.ends) {
+    INFO("end at x = " << e.at.x() << (e.inSight ? ": seen past" : ": open"));
+    CHECK(e.inSight == (e.at.x() < 0));
+  }
+  // The same crack from -350 to 350, inside the views: both ends seen.
+  const Polyline inside = crackLine();
+  const auto whole = layOut(r, {inside}, {}, own).measure(0.5, own);
+  REQUIRE(whole.ends.size() == 2);
+  CHECK(whole.ends[0].inSight);
+  CHECK(whole.ends[1].inSight);
+}
+
 TEST_CASE("an area defect no view holds whole is covered whole by the views' regions on the wall") {
   // An elliptical spalling 600 x 190 mm (area pi a b) on the wall, each view's region its projection filled, as
   // run/area_traces lays the masks of the views that detected a defect larger than any one of them holds.
