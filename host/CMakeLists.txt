@@ -15,6 +15,7 @@ add_library(defectmap_host STATIC
   cluster/instances.cpp
   cluster/min_size.cpp
   cluster/plane_raster.cpp
+  cluster/area_fragments.cpp
   core/backend.cpp
   core/version.cpp
   core/transfer.cpp

@@ -20,6 +20,7 @@ add_executable(defectmap_tests
   host/synth/dataset_test.cpp
   host/cluster/instances_test.cpp
   host/cluster/min_size_test.cpp
+  host/cluster/area_fragments_test.cpp
   kernels/depth_warp_test.cpp
   host/scale/align_test.cpp
   kernels/project_vote_test.cpp

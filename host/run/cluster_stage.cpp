@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "cluster/area_fragments.h"
+
 namespace dm::run {
 
 cluster::ClusterResult clusterStage(const RunContext& ctx, const Cloud& cloud, const VoteResult& votes) {
@@ -13,6 +15,9 @@ cluster::ClusterResult clusterStage(const RunContext& ctx, const Cloud& cloud, c
   } else {
     if (o.eps <= 0) o.eps = 3.0 * ctx.config.densifyOptions.voxelMm;  // three voxels: neighbours across a one-voxel gap
     r = cluster::clusterDefects(cloud.cloud.points, votes.labels.cls, o);
+    int fragments = 0;
+    r = cluster::joinAreaFragments(r, cloud.cloud.points, ctx.config.densifyOptions.voxelMm, &fragments);
+    if (fragments > 0) spdlog::info("cluster: {} area fragments joined to the defect of their class they lie on", fragments);
   }
   const cluster::MinSize& m = ctx.config.minSize;
   m.check();
