@@ -465,6 +465,72 @@ std::vector<int> piecesOfMembers(const std::vector<int>& owner, const std::vecto
   return partOf;
 }
 
+// How much of each stroke each member's own points lie along (10 mm bins of ChainBins), per member and stroke:
+// anywhere, and away from the junctions (two band widths); and the members' points on the raster.
+struct MemberCoverage {
+  std::vector<std::vector<int>> covered, coveredAway;
+  std::vector<std::vector<cv::Point>> ownCells;
+};
+MemberCoverage memberCoverage(const std::vector<NetworkMember>& members, const TracePlane& plane, cv::Point origin,
+                              double cell, const Skeleton& sk, const Strokes& st, const ChainBins& chainBins,
+                              double widthCells) {
+  const std::size_t nm = members.size();
+  MemberCoverage c{std::vector<std::vector<int>>(nm, std::vector<int>(st.count, 0)), {}, std::vector<std::vector<cv::Point>>(nm)};
+  c.coveredAway = c.covered;
+  const int junctionReach = static_cast<int>(std::lround(2 * widthCells));
+  for (std::size_t m = 0; m < nm; ++m) {
+    if (!members[m].own) continue;
+    auto& cells = c.ownCells[m];
+    for (const auto& q : *members[m].own) {
+      const Vector3d d = q.cast<double>() - plane.origin;
+      cells.emplace_back(static_cast<int>(std::floor(d.dot(plane.u) / cell)) - origin.x,
+                         static_cast<int>(std::floor(d.dot(plane.v) / cell)) - origin.y);
+    }
+    const auto perChain = chainBins.covered(cells, widthCells);
+    const auto perChainAway = chainBins.covered(cells, widthCells, &st, junctionReach);
+    for (std::size_t k = 0; k < sk.chains.size(); ++k)
+      if (st.strokeOf[k] >= 0) c.covered[m][st.strokeOf[k]] += perChain[k], c.coveredAway[m][st.strokeOf[k]] += perChainAway[k];
+  }
+  return c;
+}
+
+// Strokes no member was given that a member's points (`ownCells`, on the raster) lie along away from the junctions
+// (`coveredAway`: their points reach into every arm), two bins or more: another crack the clustering gave that
+// member (its branch, the crack crossing it, its T's bar), split off with the member's points along it.
+std::vector<NetworkSplit> strayStrokes(const Strokes& st, const std::vector<int>& owner,
+                                       const std::vector<std::vector<int>>& coveredAway,
+                                       const std::vector<std::vector<cv::Point>>& ownCells, const ChainBins& chainBins,
+                                       double widthCells, const StrokeMeasure& measureOf) {
+  std::vector<NetworkSplit> splits;
+  for (int s = 0; s < st.count; ++s) {
+    if (owner[s] >= 0) continue;
+    int best = -1;
+    for (std::size_t m = 0; m < coveredAway.size(); ++m)
+      if (coveredAway[m][s] >= 2 && (best < 0 || coveredAway[m][s] > coveredAway[best][s])) best = static_cast<int>(m);
+    if (best < 0) continue;
+    NetworkSplit split;
+    split.member = best;
+    for (std::size_t i = 0; i < ownCells[best].size(); ++i)
+      if (const int k = chainBins.chainNear(ownCells[best][i], widthCells); k >= 0 && st.strokeOf[k] == s) split.points.push_back(i);
+    split.length = measureOf({s});
+    splits.push_back(std::move(split));
+  }
+  return splits;
+}
+
+// Whether some view that detected a member saw past each free end of the network's lengths: where none did, the
+// crack may run on beyond what was surveyed, and its length is a lower bound.
+void markOpenEnds(const std::vector<NetworkMember>& members, NetworkLengths& out) {
+  auto mark = [&](TraceLength& t) {
+    for (auto& e : t.ends) {
+      const Vector3d past = e.at + e.outward * (e.radiusMm + CrackTrace::kPastEndMm);
+      e.inSight = std::any_of(members.begin(), members.end(), [&](const NetworkMember& m) { return m.trace->seesPast(past); });
+    }
+  };
+  for (auto& l : out.lengths) mark(l);
+  for (auto& sp : out.splits) mark(sp.length);
+}
+
 }  // namespace
 
 NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double tau) {
@@ -501,22 +567,7 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   std::vector<int> bins(st.count, 0);
   for (std::size_t k = 0; k < sk.chains.size(); ++k)
     if (st.strokeOf[k] >= 0) bins[st.strokeOf[k]] += chainBins.bins(k);
-  std::vector<std::vector<int>> covered(nm, std::vector<int>(st.count, 0)), coveredAway = covered;
-  std::vector<std::vector<cv::Point>> ownCells(nm);  // the members' points on the raster
-  const int junctionReach = static_cast<int>(std::lround(2 * widthCells));
-  for (std::size_t m = 0; m < nm; ++m) {
-    if (!members[m].own) continue;
-    auto& cells = ownCells[m];
-    for (const auto& q : *members[m].own) {
-      const Vector3d d = q.cast<double>() - plane.origin;
-      cells.emplace_back(static_cast<int>(std::floor(d.dot(plane.u) / cell)) - origin.x,
-                         static_cast<int>(std::floor(d.dot(plane.v) / cell)) - origin.y);
-    }
-    const auto perChain = chainBins.covered(cells, widthCells);
-    const auto perChainAway = chainBins.covered(cells, widthCells, &st, junctionReach);
-    for (std::size_t k = 0; k < sk.chains.size(); ++k)
-      if (st.strokeOf[k] >= 0) covered[m][st.strokeOf[k]] += perChain[k], coveredAway[m][st.strokeOf[k]] += perChainAway[k];
-  }
+  const auto [covered, coveredAway, ownCells] = memberCoverage(members, plane, origin, cell, sk, st, chainBins, widthCells);
   std::vector<int> owner = assignStrokes(st, covered, bins);
   // A lone trace whose points lie along none (or that has none) is measured whole.
   if (nm == 1 && std::none_of(owner.begin(), owner.end(), [](int o) { return o >= 0; })) owner.assign(st.count, 0);
@@ -543,33 +594,9 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
     out.lengths[m] = measureOf(strokesOwnedBy(static_cast<int>(m)));
     out.lengths[m].views = views, out.lengths[m].cells = cells;
   }
-  // Strokes left that a member's points lie along away from the junctions (whose points reach into every arm), two
-  // bins or more: another crack the clustering gave that member (its branch, the crack crossing it, its T's bar),
-  // split off with the member's points along it.
-  for (int s = 0; s < st.count; ++s) {
-    if (owner[s] >= 0) continue;
-    int best = -1;
-    for (std::size_t m = 0; m < nm; ++m)
-      if (coveredAway[m][s] >= 2 && (best < 0 || coveredAway[m][s] > coveredAway[best][s])) best = static_cast<int>(m);
-    if (best < 0) continue;
-    NetworkSplit split;
-    split.member = best;
-    for (std::size_t i = 0; i < ownCells[best].size(); ++i)
-      if (const int k = chainBins.chainNear(ownCells[best][i], widthCells); k >= 0 && st.strokeOf[k] == s) split.points.push_back(i);
-    split.length = measureOf({s});
-    split.length.views = out.lengths[best].views;
-    out.splits.push_back(std::move(split));
-  }
-  // Whether some view that detected a member saw past each free end: where none did, the crack may run on beyond
-  // what was surveyed, and its length is a lower bound.
-  auto markEnds = [&](TraceLength& t) {
-    for (auto& e : t.ends) {
-      const Vector3d past = e.at + e.outward * (e.radiusMm + CrackTrace::kPastEndMm);
-      e.inSight = std::any_of(members.begin(), members.end(), [&](const NetworkMember& m) { return m.trace->seesPast(past); });
-    }
-  };
-  for (auto& l : out.lengths) markEnds(l);
-  for (auto& sp : out.splits) markEnds(sp.length);
+  out.splits = strayStrokes(st, owner, coveredAway, ownCells, chainBins, widthCells, measureOf);
+  for (auto& sp : out.splits) sp.length.views = out.lengths[sp.member].views;
+  markOpenEnds(members, out);
   return out;
 }
 
