@@ -18,6 +18,7 @@ constexpr double kCellMm = 5;        // fusion cells on the crack's surface
 constexpr int kMinResolved = 3;      // places (cells) resolved for a crack's own contrast
 constexpr int kMinBlurStretches = 10; // wide stretches for the run's blur
 constexpr double kMinCalibrationContrast = 0.3;
+constexpr double kMinResolvedShare = 0.1;  // of the stretches a contrast says are resolvable, resolved
 
 Vector3d toWorld(const geom::Pose& worldToCam, const Vector3d& pc) { return worldToCam.R.transpose() * (pc - worldToCam.t); }
 
@@ -101,7 +102,17 @@ void contrastOf(CrackContrast& c, double blur, double blurSigma) {
   for (double x : cs) dev.push_back(std::abs(x - c.contrast));
   // The blur's part is shared by every stretch: it stays whole.
   c.sigma = std::hypot(1.4826 * median(dev) / std::sqrt(double(cs.size())) + 0.03, median(blurPart));
-  c.shown = c.resolved >= kMinResolved && c.contrast > 0.05;
+  // Is the crack that contrast says it is? At contrast C a stretch of deficit D is D / C px wide, and one three
+  // blurs wide shows C and w apart as surely as the resolved ones did. A faint wide dip of texture beside a
+  // thin dark crack, resolved at a few places, claims a low contrast under which most of the crack is wide,
+  // and almost none of it resolves: such a claim is not believed, nor its stretches' own contrasts. Held to
+  // the run's measured blur: with the blur free a stretch must also show the blur, and far fewer do.
+  if (blur > 0) {
+    for (const auto& st : c.stretches)
+      if (st.deficitMedian >= 3 * blur * c.contrast) ++c.resolvable, c.resolvableResolved += calibrates(st);
+    c.consistent = c.resolvableResolved >= kMinResolvedShare * c.resolvable;
+  }
+  c.shown = c.consistent && c.resolved >= kMinResolved && c.contrast > 0.05;
 }
 
 }  // namespace
@@ -180,7 +191,7 @@ std::vector<StretchWidth> stretchWidths(const CrackContrast& crack, double c, do
   for (const auto& st : crack.stretches) {
     const double D = st.deficitMedian, sD = st.deficitSigma;
     double lambda = 0, cLocal = c, sLocal = INFINITY, sBlur = 0;
-    if (calibrates(st)) {
+    if (crack.consistent && calibrates(st)) {
       cLocal = st.fit->contrast, sLocal = std::max(st.fit->contrastSigma, st.fit->contrast * st.fit->widthSigma / st.fit->width);
       sBlur = std::min(st.fit->contrastBlurSigma, sLocal);
       lambda = (1 / (sLocal * sLocal)) / (1 / (sLocal * sLocal) + 1 / (cSigma * cSigma));

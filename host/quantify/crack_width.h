@@ -47,8 +47,12 @@ struct Stretch {
 // A crack's contrast where it is resolved, and its stretches.
 struct CrackContrast {
   double contrast = 0, sigma = 1;  // C and its 1-sigma
-  bool shown = false;              // resolved at enough places to use it
+  bool shown = false;              // resolved at enough places to use it, and consistent
   int profiles = 0, resolved = 0;  // profiles, and the places (cells) where C and w are apart
+  // The stretches wide enough at that contrast to be resolved (three blurs), and how many of them are; a
+  // contrast under which too few of them are is not the crack's (nor are its stretches' own).
+  int resolvable = 0, resolvableResolved = 0;
+  bool consistent = true;
   std::vector<Stretch> stretches;
   Eigen::Vector3d origin = Eigen::Vector3d::Zero(), u = Eigen::Vector3d::UnitX(), v = Eigen::Vector3d::UnitY();  // plane
 };

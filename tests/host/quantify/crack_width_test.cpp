@@ -76,3 +76,59 @@ TEST_CASE("a dark spot on a thin crack seen in three views is one place, not a r
   // the crack's contrast 0.31 (its fit's) and the width 0.69 mm.
   CHECK(std::abs(f.mean.value - 0.3 * 0.7 / 0.8) < 0.03);
 }
+
+TEST_CASE("a crack's contrast is believed only where the stretches it says are resolvable mostly are", "[quantify][crack][width]") {
+  // A thin dark crack (contrast 0.85, 0.7-1.9 px wide along its 400 mm) with four faint wide dips of texture on
+  // it (8 px across, 0.33 deep), each filling its own 5 mm cell and seen in three views: four places that look
+  // resolved, at contrast about 0.33. At that contrast a third of the crack would be three blurs wide, and none
+  // of it resolves. A genuinely faint crack (contrast 0.4, 1-5 px wide) resolves where it is wide.
+  auto wide = [](double) { return std::pair{6.0, 0.8}; };
+  auto thinW = [](double x) { return 1.3 + 0.6 * std::sin(x / 20); };
+  auto thin = [&](double x) {
+    for (double xk : {52.0, 202.0, 352.0})
+      if (std::abs(x - xk) <= 2) return std::pair{8.0, 0.33};
+    return std::pair{thinW(x), 0.85};
+  };
+  auto faint = [](double x) { return std::pair{3.0 + 2.0 * std::sin(x / 15), 0.4}; };
+  auto run = [&](const std::function<std::pair<double, double>(double)>& second, std::vector<quantify::CrackMeasurement>& ms) {
+    for (std::uint64_t v = 0; v < 3; ++v) ms.push_back(crackIn(0, 100, 0, wide, 10 + v));
+    for (std::uint64_t v = 0; v < 3; ++v) ms.push_back(crackIn(0, 400, 300, second, 30 + v));
+    std::vector<std::vector<quantify::CrackView>> views(2);
+    for (int v = 0; v < 3; ++v) views[0].push_back({v, geom::Pose{}, &ms[v]}), views[1].push_back({v, geom::Pose{}, &ms[3 + v]});
+    return views;
+  };
+  const quantify::CrackOptions o;
+
+  SECTION("a thin dark crack with faint dips on it takes the run's contrast") {
+    std::vector<quantify::CrackMeasurement> ms;
+    const auto views = run(thin, ms);
+    const auto cal = quantify::calibrateWidths(views, o);
+    REQUIRE(cal.blurMeasured);
+    const auto& k = cal.cracks[1];
+    INFO("thin crack: contrast " << k.contrast << " at " << k.resolved << " places; " << k.resolvableResolved << " of " << k.resolvable
+                                 << " resolvable stretches resolved");
+    CHECK(k.resolved >= 3);  // the dips: without the test it would show its own contrast
+    CHECK(k.contrast < 0.45);
+    CHECK_FALSE(k.consistent);
+    CHECK_FALSE(k.shown);
+    const auto f = quantify::fuseWidth(views[1], k, cal, o);
+    double truth = 0;
+    for (int x = 0; x <= 400; ++x) truth += thinW(x) * 0.5 / 401;
+    INFO("thin crack: " << f.mean.value << " mm (" << f.contrastSource << ", contrast " << f.contrast << "), truth " << truth << " mm");
+    CHECK(f.contrastSource == "scene");
+    // The truth times 0.85 / 0.8 (the run's contrast, not the crack's); its dips' contrast made it about 2.5 times the truth.
+    CHECK(std::abs(f.mean.value - truth * 0.85 / 0.8) < 0.1 * truth);
+  }
+  SECTION("a faint crack resolved where it is wide keeps its contrast") {
+    std::vector<quantify::CrackMeasurement> ms;
+    const auto views = run(faint, ms);
+    const auto cal = quantify::calibrateWidths(views, o);
+    REQUIRE(cal.blurMeasured);
+    const auto& k = cal.cracks[1];
+    INFO("faint crack: contrast " << k.contrast << " at " << k.resolved << " places; " << k.resolvableResolved << " of " << k.resolvable
+                                  << " resolvable stretches resolved");
+    CHECK(k.consistent);
+    CHECK(k.shown);
+    CHECK(std::abs(k.contrast - 0.4) < 0.05);
+  }
+}
