@@ -151,6 +151,9 @@ void printMistakes(const json& mj) {
 // Measurement errors of the matched defects.
 struct Errors {
   std::vector<double> width, length;  // mm; relative
+  std::vector<double> widthSigned;    // mm
+  int widthInside = 0;                // the truth inside the stated 95 % interval
+  std::vector<double> lengthClosed;   // relative, cracks with no open end (both ends seen)
   std::map<int, std::vector<double>> area;  // per class, relative
   json matches = json::array();
 };
@@ -165,14 +168,20 @@ Errors measurementErrors(const json& pred, const eval::GroundTruth& gt, const ev
     json e = {{"id", d.at("id")}, {"gt", g}, {"class", kClassNames[truth.cls]}};
     if (truth.isCrack()) {
       if (m.contains("mean_width_mm")) {
-        const double w = m["mean_width_mm"]["value"].get<double>();
+        const double w = m["mean_width_mm"]["value"].get<double>(), u = m["mean_width_mm"].value("uncertainty", 0.0);
         r.width.push_back(std::abs(w - truth.meanWidth));
+        r.widthSigned.push_back(w - truth.meanWidth);
+        r.widthInside += std::abs(w - truth.meanWidth) <= u;
         e["mean_width_mm"] = {w, truth.meanWidth};
+        e["mean_width_uncertainty_mm"] = u;
       }
       if (m.contains("length_mm")) {
         const double l = m["length_mm"]["value"].get<double>();
+        const int open = d.value("length_open_ends", 0);
         r.length.push_back((l - truth.length) / truth.length);
+        if (open == 0) r.lengthClosed.push_back(r.length.back());
         e["length_mm"] = {l, truth.length};
+        e["length_open_ends"] = open;
       }
     } else if (m.contains("area_mm2")) {
       const double a = m["area_mm2"]["value"].get<double>();
@@ -198,8 +207,12 @@ json figures(const eval::DetectionScore& score, const Errors& err, const json& a
               {"recall", score.recall()},
               {"f1", score.f1()},
               {"crack_width_mae_mm", mean(err.width, true)},
+              {"crack_width_bias_mm", mean(err.widthSigned, false)},
+              {"crack_width_inside_interval", err.width.empty() ? 0.0 : double(err.widthInside) / err.width.size()},
               {"crack_length_mean_abs_rel_error", mean(err.length, true)},
               {"crack_length_mean_rel_error", mean(err.length, false)},
+              {"crack_length_closed_mean_abs_rel_error", mean(err.lengthClosed, true)},
+              {"matched_cracks_closed", err.lengthClosed.size()},
               {"matched_cracks", err.width.size()},
               {"alignment", alignment},
               {"matches", err.matches}};
@@ -213,8 +226,10 @@ void printFigures(const eval::DetectionScore& score, const Errors& err, const js
                 alignment["cameras"].get<std::size_t>(), alignment["scale"].get<double>(), alignment["rms_mm"].get<double>());
   std::printf("detection: %d ground truth, %d predicted, %d matched: precision %.3f recall %.3f F1 %.3f\n",
               score.groundTruth, score.predicted, score.truePositives, score.precision(), score.recall(), score.f1());
-  std::printf("cracks (%zu matched): mean width MAE %.3f mm, length error %.1f %% (mean |relative|)\n", err.width.size(),
-              mean(err.width, true), 100 * mean(err.length, true));
+  std::printf("cracks (%zu matched): mean width MAE %.3f mm (bias %+.3f mm, truth inside the 95 %% interval for %d), length error %.1f %% "
+              "(mean |relative|; %.1f %% over the %zu with both ends seen)\n",
+              err.width.size(), mean(err.width, true), mean(err.widthSigned, false), err.widthInside, 100 * mean(err.length, true),
+              100 * mean(err.lengthClosed, true), err.lengthClosed.size());
   for (const auto& [c, v] : err.area)
     std::printf("%s (%zu matched): area error %.1f %% (mean |relative|)\n", std::string(kClassNames[c]).c_str(), v.size(),
                 100 * mean(v, true));
