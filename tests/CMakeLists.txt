@@ -124,6 +124,10 @@ assert len(j['false_positives']) == j['predicted'] - j['true_positives'], j
 assert len(j['misses']) == j['ground_truth'] - j['true_positives'], j
 for e in j['false_positives'] + j['misses']:
     assert e['kind'] and len(e['centroid_mm']) == 3, e
+W = [m for m in j['matches'] if 'mean_width_mm' in m]
+inside = sum(abs(m['mean_width_mm'][0] - m['mean_width_mm'][1]) <= m['mean_width_uncertainty_mm'] for m in W)
+assert W and abs(j['crack_width_inside_interval'] - inside / len(W)) < 1e-9, j
+assert j['matched_cracks_closed'] == sum(m['length_open_ends'] == 0 for m in j['matches'] if 'length_mm' in m), j
 print('mistakes listed:', len(j['false_positives']), len(j['misses']))
 \"" $<TARGET_FILE:defectmap> ${DEMO_DIR})
 set_tests_properties(demo_eval_mistakes PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "mistakes listed")
