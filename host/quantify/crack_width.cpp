@@ -207,8 +207,9 @@ std::vector<StretchWidth> stretchWidths(const CrackContrast& crack, double c, do
 }
 
 struct Summary {
-  Measured mean, max;
+  Measured mean;
   double limit = 0;
+  double sharedRel = 0;  // the contrast's relative 1-sigma, shared by every cell
 };
 
 // The mean over the cells, a tenth trimmed at each end (what stays beside the crack in a few cells, a junction, a
@@ -241,20 +242,7 @@ Summary summarise(std::vector<Cell> cells, double scaleRel) {
   const double cellScatter = diffs.size() >= 3 ? 1.4826 * median(diffs) / std::sqrt(2.0) : 0;
   const double rand = std::max(std::sqrt(var) / n, cellScatter / std::sqrt(std::max(1.0, n / 2)));
   s.mean = {m, 1.96 * std::sqrt(rand * rand + shared * shared + std::pow(m * scaleRel, 2))};
-  // Max: the cells' widths averaged over ~10 mm of crack, then their 90th percentile (the top tenth is left to
-  // what is beside the crack, as for the mean).
-  std::vector<std::pair<double, double>> smoothed;  // (width, variance)
-  for (const auto& c : cells) {
-    double w = 0, v = 0;
-    int k = 0;
-    for (const auto& d : cells)
-      if (std::hypot(c.i - d.i, c.j - d.j) <= 1.0) w += d.width, v += d.var, ++k;
-    smoothed.push_back({w / k, v / (k * k)});
-  }
-  std::sort(smoothed.begin(), smoothed.end());
-  const auto& top = smoothed[static_cast<std::size_t>(0.9 * (smoothed.size() - 1))];
-  const double mx = std::max(m, top.first);
-  s.max = {mx, 1.96 * std::sqrt(top.second + std::pow(mx * cRel, 2) + std::pow(mx * scaleRel, 2))};
+  s.sharedRel = cRel;
   // What a 10 mm stretch (two cells) must be to be told from nothing, by the larger of the two noises.
   s.limit = 2 * std::max(median(sig), cellScatter) / std::sqrt(2.0);
   // Under that, the images say "less than the limit": the interval reaches from 0 to it.
@@ -263,6 +251,47 @@ Summary summarise(std::vector<Cell> cells, double scaleRel) {
 }
 
 }  // namespace
+
+// A step's width is noisy (texture under
+// the windows, a mask off the crack, a view's own error), and the 90th percentile of noisy steps is the noise's as
+// much as the crack's. So each step is averaged over 35 mm of crack (three steps either side), and shrunk towards
+// the crack's mean `mean` by the share of the averaged steps' spread that is the crack's own (their variance less
+// the noise's; the noise from the differences between neighbouring steps, which a crack's slow change of width
+// leaves alone): the best guess of each stretch's width, widest where the crack is. The max is the 90th
+// percentile of those; its interval the shrunk step's noise, the contrast's shared part and the scale's.
+Measured maxWidthAlong(const std::vector<WidthStep>& steps, double mean, double sharedRel, double scaleRel) {
+  constexpr double kHalfWindowSteps = 3;
+  const std::size_t n = steps.size();
+  if (n == 0) return {mean, 0};
+  std::vector<double> diffs, fitVar;
+  for (std::size_t k = 0; k < n; ++k) {
+    fitVar.push_back(steps[k].var);
+    if (k > 0 && steps[k].i - steps[k - 1].i == 1) diffs.push_back(std::abs(steps[k].width - steps[k - 1].width));
+  }
+  // Per step: the noise's variance, the larger of what neighbours' differences show and what the fits say.
+  const double noiseVar = std::max(diffs.size() >= 3 ? std::pow(1.4826 * median(diffs), 2) / 2 : 0.0, median(fitVar));
+  std::vector<double> avg(n), avgVar(n);
+  double sum = 0, sum2 = 0, meanVar = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    double w = 0;
+    int cnt = 0;
+    for (const auto& st : steps)
+      if (std::abs(st.i - steps[k].i) <= kHalfWindowSteps) w += st.width, ++cnt;
+    avg[k] = w / cnt, avgVar[k] = noiseVar / cnt;
+    sum += avg[k], sum2 += avg[k] * avg[k], meanVar += avgVar[k];
+  }
+  const double spread = n > 1 ? (sum2 - sum * sum / n) / (n - 1) : 0.0;
+  const double own = std::max(0.0, spread - meanVar / n);  // the crack's own variance of width over 35 mm stretches
+  std::vector<std::pair<double, double>> guess;            // (width, variance)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = own + avgVar[k] > 0 ? own / (own + avgVar[k]) : 0.0;
+    guess.push_back({mean + r * (avg[k] - mean), r * avgVar[k] + std::pow(1 - r, 2) * noiseVar / n});
+  }
+  std::sort(guess.begin(), guess.end());
+  const auto& top = guess[static_cast<std::size_t>(0.9 * (n - 1))];
+  const double mx = std::max({mean, top.first, 0.0});
+  return {mx, 1.96 * std::sqrt(top.second + std::pow(mx * sharedRel, 2) + std::pow(mx * scaleRel, 2))};
+}
 
 FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& own, const WidthCalibration& cal,
                      const CrackOptions& o) {
@@ -292,14 +321,17 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
   if (ws.empty()) return f;
   const auto cells = cellsOf(ws, -1);
   f.cells = static_cast<int>(cells.size());
+  std::vector<WidthStep> steps;
   {  // along the main direction: the cells of one 5 mm step (across a wide or curving crack) fused
     std::map<double, std::pair<double, double>> step;  // i -> (sum w/var, sum 1/var)
     for (const auto& c : cells) {
       auto& [sw, si] = step[c.i];
       sw += c.width / c.var, si += 1 / c.var;
     }
-    for (const auto& [i, acc] : step)
+    for (const auto& [i, acc] : step) {
+      steps.push_back({i, acc.first / acc.second, 1 / acc.second});
       f.along.push_back({(i - (1 << 20) + 0.5) * kCellMm, std::max(0.0, acc.first / acc.second), 1.96 / std::sqrt(acc.second)});
+    }
   }
   if (!f.along.empty()) {
     const double first = f.along.front().atMm;
@@ -308,7 +340,9 @@ FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& o
 
   const Summary s = summarise(cells, scaleRel);
   f.mean = s.mean;
-  f.max = s.max;
+  f.max = maxWidthAlong(steps, s.mean.value, s.sharedRel, scaleRel);
+  // Under the limit the images say "less than the limit", for the widest stretch as for the mean.
+  if (f.max.value < s.limit) f.max.uncertainty = std::max(f.max.uncertainty, s.limit - f.max.value);
   f.resolutionLimitMm = s.limit;
   f.belowResolution = f.mean.value < s.limit;
   for (std::size_t vi = 0; vi < views.size(); ++vi) {

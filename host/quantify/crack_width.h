@@ -4,13 +4,14 @@
 // at least two blurs wide. The run's blur comes first, from the stretches wide enough to show it with the blur
 // free (at least ten over the run); every stretch is then fitted again with it held, its uncertainty carried.
 // A crack's contrast is the median over the places (5 mm cells) where it is resolved (dark enough for a crack,
-// C >= 0.3; each place the median of its views' stretches there), at least three of them; a crack
-// that is never resolved takes the run's other cracks' median, with their spread (or what cracks span) as its
-// uncertainty; only a run where no crack is resolved falls back to the configured reflectance, with an interval
-// wide enough for any concrete. A stretch's width is its deficit over the contrast, where it resolves its own
-// weighed against the crack's by their variances; the widths are fused per cell over the views (inverse
-// variance), the crack's mean is the mean over its cells, and its 95 % interval adds the contrast's shared
-// uncertainty (the crack's, and the blur's part of a stretch's own) and the scale's to the cells' noise.
+// C >= 0.3; each place the median of its views' stretches there), at least three of them, and believed only
+// where the crack's stretches it says are resolvable mostly are; a crack that is never resolved takes the run's
+// other cracks' median, with their spread (or what cracks span) as its uncertainty; only a run where no crack is
+// resolved falls back to the configured reflectance, with an interval wide enough for any concrete. A stretch's
+// width is its deficit over the contrast, where it resolves its own weighed against the crack's by their
+// variances; the widths are fused per cell over the views (inverse variance), the crack's mean is the mean over
+// its cells (its max the widest stretch along it), and its 95 % interval adds the contrast's shared uncertainty
+// (the crack's, and the blur's part of a stretch's own) and the scale's to the cells' noise.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>
@@ -88,6 +89,17 @@ struct FusedWidth {
   };
   std::vector<Along> along;
 };
+
+// One 5 mm step along a crack's main direction: its cells' widths fused.
+struct WidthStep {
+  double i = 0, width = 0, var = 0;  // step index, mm (not clamped at 0), its random variance (mm^2)
+};
+
+// A crack's max width from its width along it (`steps`, in order of i) and its mean (mm): each step averaged over
+// 35 mm of crack and shrunk towards the mean by the share of their spread that is the crack's own, not the
+// steps' noise; the 90th percentile of those. `sharedRel`, `scaleRel`: the contrast's and the scale's relative
+// 1-sigma, shared by every step.
+Measured maxWidthAlong(const std::vector<WidthStep>& steps, double mean, double sharedRel, double scaleRel);
 
 FusedWidth fuseWidth(const std::vector<CrackView>& views, const CrackContrast& contrast,
                      const WidthCalibration& calibration, const CrackOptions& options);

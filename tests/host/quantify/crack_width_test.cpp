@@ -132,3 +132,34 @@ TEST_CASE("a crack's contrast is believed only where the stretches it says are r
     CHECK(std::abs(k.contrast - 0.4) < 0.05);
   }
 }
+
+TEST_CASE("a crack's max width is its widest stretch, not its noisiest step", "[quantify][crack][width]") {
+  // 5 mm steps along 400 mm cracks, each step's width off by the texture under it (sd 0.3 mm, independent from
+  // step to step): one crack 0.5 mm wide throughout, one widening from 0.25 to 1.25 mm. The first's steps' 90th
+  // percentile is about 0.38 mm above its width; its max is its width. The second's is its widest stretch: the
+  // 90th percentile of its width averaged over 35 mm, 1.15 mm.
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> texture(0, 0.3);
+    for (const bool widening : {false, true}) {
+      std::vector<quantify::WidthStep> steps;
+      std::vector<double> raw;
+      double sum = 0;
+      for (int i = 0; i < 80; ++i) {
+        const double truth = widening ? 0.25 + 1.0 * i / 79 : 0.5;
+        steps.push_back({double(i), truth + texture(rng), 0.01});
+        sum += steps.back().width, raw.push_back(steps.back().width);
+      }
+      std::sort(raw.begin(), raw.end());
+      const double mean = sum / 80, truthMax = widening ? 0.25 + 71.0 / 79 : 0.5;
+      const auto mx = quantify::maxWidthAlong(steps, mean, 0.05, 0.01);
+      INFO((widening ? "widening" : "even") << " crack, seed " << seed << ": mean " << mean << ", max " << mx.value << " +- "
+                                            << mx.uncertainty << " mm (truth " << truthMax << "); the steps' 90th percentile "
+                                            << raw[71]);
+      if (!widening) CHECK(raw[71] - truthMax > 0.25);  // the noise is there
+      CHECK(std::abs(mx.value - truthMax) < 0.16);
+      CHECK(std::abs(mx.value - truthMax) <= mx.uncertainty);
+      CHECK(mx.value >= mean);
+    }
+  }
+}
