@@ -195,6 +195,14 @@ std::vector<InstancePoints> alongTraces(const std::vector<InstancePoints>& inst,
   return out;
 }
 
+// The line-class instances as they are, the others without points: a second count of views for the cracks alone
+// (the area instances keep the first).
+std::vector<InstancePoints> linesOnly(std::vector<InstancePoints> inst) {
+  for (auto& x : inst)
+    if (!isLineClass(x.cls)) x.points.clear();
+  return inst;
+}
+
 }  // namespace
 
 Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
@@ -215,7 +223,7 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   // A crack is measured along its trace, not only where its points are: the vote keeps a point where half the
   // views that see it detected it, so a crack's points stop short of its thin ends, which its trace reaches.
   const auto seeds = alongTraces(inst, traces);
-  const auto seedHits = viewHits(frames, recon, seeds);
+  const auto seedHits = viewHits(frames, recon, linesOnly(seeds));
   std::map<int, std::vector<std::pair<int, ViewHits>>> byFrame;  // frame -> (instance, hits)
   std::vector<std::vector<ViewHits>> chosen(inst.size());
   for (std::size_t i = 0; i < inst.size(); ++i) {
