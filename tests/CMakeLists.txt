@@ -128,6 +128,10 @@ W = [m for m in j['matches'] if 'mean_width_mm' in m]
 inside = sum(abs(m['mean_width_mm'][0] - m['mean_width_mm'][1]) <= m['mean_width_uncertainty_mm'] for m in W)
 assert W and abs(j['crack_width_inside_interval'] - inside / len(W)) < 1e-9, j
 assert j['matched_cracks_closed'] == sum(m['length_open_ends'] == 0 for m in j['matches'] if 'length_mm' in m), j
+G = [g for m in j['matches'] for g in m.get('grades', [])]
+assert G and sum(g['graded'] for g in j['grades'].values()) == len(G), j['grades']
+assert sum(g['right'] for g in j['grades'].values()) == sum(g['right'] for g in G), j['grades']
+assert all(g['right'] == (g['grade'] == g['truth_grade']) for g in G if not g['borderline']), G
 print('mistakes listed:', len(j['false_positives']), len(j['misses']))
 \"" $<TARGET_FILE:defectmap> ${DEMO_DIR})
 set_tests_properties(demo_eval_mistakes PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "mistakes listed")

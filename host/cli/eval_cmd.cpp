@@ -3,6 +3,7 @@
 // at least 30 % of its points lie on it, each GT defect matched once) and the measurement errors of the
 // matched defects by class, then each false positive and each miss with where it is and what it is. A run on
 // COLMAP poses is first aligned to the ground truth by its camera centres.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "io/colmap_model.h"
 #include "io/format_error.h"
 #include "report/ply.h"
+#include "quantify/grades.h"
 #include "run/stage_cache.h"
 #include "core/classes.h"
 
@@ -154,9 +156,40 @@ struct Errors {
   std::vector<double> widthSigned;    // mm
   int widthInside = 0;                // the truth inside the stated 95 % interval
   std::vector<double> lengthClosed;   // relative, cracks with no open end (both ends seen)
+  struct GradeCount {
+    int graded = 0, right = 0, borderline = 0;
+  };
+  std::map<std::string, GradeCount> grades;  // per standard
   std::map<int, std::vector<double>> area;  // per class, relative
   json matches = json::array();
 };
+// A matched crack's grades against the grades of its truth, under the built-in tables of the same id (a standard
+// not built in is skipped): right when the grade is the truth's, or when it is borderline and the truth lies
+// inside the measurement's interval (issue 15: an interval that reaches the neighbouring grade says so).
+json gradeChecks(const json& d, const synth::Defect& truth, std::map<std::string, Errors::GradeCount>& counts) {
+  json out = json::array();
+  for (const auto& g : d.at("grades")) {
+    const std::string id = g.value("standard", "");
+    const auto& tables = quantify::builtinGrades();
+    const auto table = std::find_if(tables.begin(), tables.end(), [&](const auto& t) { return t.id == id; });
+    if (table == tables.end()) continue;
+    const double t = table->measure == "max_width_mm"    ? truth.maxWidth
+                     : table->measure == "mean_width_mm" ? truth.meanWidth
+                     : table->measure == "length_mm"     ? truth.length
+                                                         : NAN;
+    const auto& m = d.at("measurements");
+    if (!std::isfinite(t) || !m.contains(table->measure)) continue;
+    const double v = m[table->measure].value("value", 0.0), u = m[table->measure].value("uncertainty", 0.0);
+    const std::string truthGrade = quantify::grade(*table, t, 0).grade;
+    const bool borderline = g.value("borderline", false);
+    const bool right = borderline ? std::abs(v - t) <= u : g.value("grade", "") == truthGrade;
+    auto& c = counts[id];
+    ++c.graded, c.right += right, c.borderline += borderline;
+    out.push_back({{"standard", id}, {"grade", g.value("grade", "")}, {"truth_grade", truthGrade}, {"borderline", borderline}, {"right", right}});
+  }
+  return out;
+}
+
 Errors measurementErrors(const json& pred, const eval::GroundTruth& gt, const eval::DetectionScore& score) {
   Errors r;
   std::size_t k = 0;
@@ -183,6 +216,7 @@ Errors measurementErrors(const json& pred, const eval::GroundTruth& gt, const ev
         e["length_mm"] = {l, truth.length};
         e["length_open_ends"] = open;
       }
+      if (d.contains("grades")) e["grades"] = gradeChecks(d, truth, r.grades);
     } else if (m.contains("area_mm2")) {
       const double a = m["area_mm2"]["value"].get<double>();
       r.area[truth.cls].push_back((a - truth.area) / truth.area);
@@ -217,6 +251,8 @@ json figures(const eval::DetectionScore& score, const Errors& err, const json& a
               {"alignment", alignment},
               {"matches", err.matches}};
   for (const auto& [c, v] : err.area) out["area_mean_abs_rel_error"][std::string(kClassNames[c])] = mean(v, true);
+  out["grades"] = json::object();
+  for (const auto& [id, g] : err.grades) out["grades"][id] = {{"graded", g.graded}, {"right", g.right}, {"borderline", g.borderline}};
   return out;
 }
 
@@ -230,6 +266,9 @@ void printFigures(const eval::DetectionScore& score, const Errors& err, const js
               "(mean |relative|; %.1f %% over the %zu with both ends seen)\n",
               err.width.size(), mean(err.width, true), mean(err.widthSigned, false), err.widthInside, 100 * mean(err.length, true),
               100 * mean(err.lengthClosed, true), err.lengthClosed.size());
+  for (const auto& [id, g] : err.grades)
+    std::printf("grades %s: %d of %d right (%d borderline, right only with the truth inside the interval)\n", id.c_str(), g.right,
+                g.graded, g.borderline);
   for (const auto& [c, v] : err.area)
     std::printf("%s (%zu matched): area error %.1f %% (mean |relative|)\n", std::string(kClassNames[c]).c_str(), v.size(),
                 100 * mean(v, true));
