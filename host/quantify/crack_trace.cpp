@@ -494,6 +494,15 @@ MemberCoverage memberCoverage(const std::vector<NetworkMember>& members, const T
   return c;
 }
 
+// The member's points (its cells on the raster) that lie along stroke `s`.
+std::vector<std::size_t> pointsAlong(const Strokes& st, const std::vector<cv::Point>& ownCells, const ChainBins& chainBins,
+                                     double widthCells, int s) {
+  std::vector<std::size_t> points;
+  for (std::size_t i = 0; i < ownCells.size(); ++i)
+    if (const int k = chainBins.chainNear(ownCells[i], widthCells); k >= 0 && st.strokeOf[k] == s) points.push_back(i);
+  return points;
+}
+
 // Strokes no member was given that a member's points (`ownCells`, on the raster) lie along away from the junctions
 // (`coveredAway`: their points reach into every arm), two bins or more: another crack the clustering gave that
 // member (its branch, the crack crossing it, its T's bar), split off with the member's points along it.
@@ -510,12 +519,34 @@ std::vector<NetworkSplit> strayStrokes(const Strokes& st, const std::vector<int>
     if (best < 0) continue;
     NetworkSplit split;
     split.member = best;
-    for (std::size_t i = 0; i < ownCells[best].size(); ++i)
-      if (const int k = chainBins.chainNear(ownCells[best][i], widthCells); k >= 0 && st.strokeOf[k] == s) split.points.push_back(i);
+    split.points = pointsAlong(st, ownCells[best], chainBins, widthCells, s);
     split.length = measureOf({s});
     splits.push_back(std::move(split));
   }
   return splits;
+}
+
+// A member given a stroke of its own whose points also lie along another member's stroke, away from the junctions,
+// over at least kJoinShare of it: the clustering gave it a branch and part of the crack the branch leaves, and the
+// stroke assignment gave the crack to the other instance and the branch to this one. Those points are the crack's.
+std::vector<NetworkSplit> pointsOfOthers(const Strokes& st, const std::vector<int>& owner, const std::vector<int>& bins,
+                                         const std::vector<std::vector<int>>& coveredAway,
+                                         const std::vector<std::vector<cv::Point>>& ownCells, const ChainBins& chainBins,
+                                         double widthCells) {
+  constexpr double kJoinShare = 0.3;
+  std::vector<NetworkSplit> out;
+  const int nm = static_cast<int>(coveredAway.size());
+  for (int m = 0; m < nm; ++m) {
+    if (std::find(owner.begin(), owner.end(), m) == owner.end()) continue;  // given none: piecesOfMembers joins it
+    for (int s = 0; s < st.count; ++s) {
+      if (owner[s] < 0 || owner[s] == m || coveredAway[m][s] < std::max(2.0, kJoinShare * bins[s])) continue;
+      NetworkSplit split;
+      split.member = m, split.joins = owner[s];
+      split.points = pointsAlong(st, ownCells[m], chainBins, widthCells, s);
+      if (!split.points.empty()) out.push_back(std::move(split));
+    }
+  }
+  return out;
 }
 
 // Whether some view that detected a member saw past each free end of the network's lengths: where none did, the
@@ -597,6 +628,7 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   out.splits = strayStrokes(st, owner, coveredAway, ownCells, chainBins, widthCells, measureOf);
   for (auto& sp : out.splits) sp.length.views = out.lengths[sp.member].views;
   markOpenEnds(members, out);
+  for (auto& sp : pointsOfOthers(st, owner, bins, coveredAway, ownCells, chainBins, widthCells)) out.splits.push_back(std::move(sp));
   return out;
 }
 

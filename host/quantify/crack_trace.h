@@ -140,10 +140,14 @@ struct NetworkMember {
 };
 // A stroke no member was measured for that a member's points lie along (at least 30 % of it): another crack the
 // clustering gave that member (its branch, a crack crossing it, its T's bar).
+// Or, with `joins` >= 0, a member's points along a stroke another member was given (at least 30 % of it, away from
+// the junctions): that crack's points the clustering gave this member with its branch; they join that member
+// (`length` empty: the stroke is measured for it already).
 struct NetworkSplit {
   int member = -1;
   std::vector<std::size_t> points;  // indices into the member's `own` of its points along the stroke
   TraceLength length;
+  int joins = -1;
 };
 struct NetworkLengths {
   std::vector<TraceLength> lengths;  // per member; length 0 for a member given no stroke

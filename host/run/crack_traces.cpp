@@ -249,7 +249,11 @@ CrackTraces crackTraces(const FrameSet& frames, const Reconstruction& recon, con
       if (measured.partOf[k] >= 0) out.partOf[net[k]] = net[measured.partOf[k]];
     }
     for (const auto& sp : measured.splits)
-      if (sp.length.length >= minLengthMm && !sp.points.empty()) {
+      if (sp.joins >= 0 && !sp.points.empty()) {
+        spdlog::info("quantify: crack {} holds {} points along crack {}'s stroke, beside the branch it was measured for: they join it",
+                     clusters.instances[net[sp.member]].id, sp.points.size(), clusters.instances[net[sp.joins]].id);
+        out.splits.push_back({net[sp.member], sp.points, sp.length, net[sp.joins]});
+      } else if (sp.joins < 0 && sp.length.length >= minLengthMm && !sp.points.empty()) {
         spdlog::info("quantify: crack {} holds another crack its points lie along ({:.0f} mm, {} points): split off",
                      clusters.instances[net[sp.member]].id, sp.length.length, sp.points.size());
         out.splits.push_back({net[sp.member], sp.points, sp.length});

@@ -35,6 +35,7 @@ struct CrackSplit {
   int instance = -1;
   std::vector<std::size_t> points;  // indices into the instance's points
   quantify::TraceLength length;
+  int joins = -1;  // the instance whose stroke these points lie along, which they join; -1: a crack of their own
 };
 struct CrackTraces {
   std::vector<std::optional<quantify::TraceLength>> lengths;

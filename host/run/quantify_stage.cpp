@@ -156,7 +156,7 @@ std::vector<std::optional<quantify::TraceLength>> regroupByTraces(const FrameSet
     for (const auto& sp : traced.splits) {
       parts.emplace_back(sp.instance, sp.points);
       traced.lengths.push_back(sp.length);
-      traced.partOf.push_back(-1);
+      traced.partOf.push_back(sp.joins);
     }
     clusters = cluster::splitInstances(clusters, cloud.cloud.points, parts);
     inst = instancePoints(clusters, cloud);

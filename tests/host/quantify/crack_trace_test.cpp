@@ -288,6 +288,18 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   CHECK(std::abs(net.lengths[1].length - lengthOf(branchSeen)) < 0.05 * lengthOf(branchSeen));
   CHECK(net.partOf == std::vector<int>{-1, -1});
   CHECK_FALSE(quantify::tracesJoin(net.lengths[0], net.lengths[1]));
+  // The right instance's points along the crack are the crack's, not the branch's: they join the left instance
+  // (measured for the crack already, so they add no length).
+  REQUIRE(net.splits.size() == 1);
+  CHECK(net.splits[0].member == 1);
+  CHECK(net.splits[0].joins == 0);
+  CHECK(net.splits[0].length.length == 0);
+  const std::size_t rightOnCrack = pointsOn(crack, -8, 330).size();
+  std::size_t ofCrack = 0;
+  for (std::size_t i : net.splits[0].points) ofCrack += i < rightOnCrack;
+  INFO(net.splits[0].points.size() << " points join the crack, " << ofCrack << " of the " << rightOnCrack << " the right instance has on it");
+  CHECK(ofCrack > 0.95 * net.splits[0].points.size());
+  CHECK(ofCrack > 0.8 * rightOnCrack);
   // One instance whose points lie along both (the clustering kept the branch with its crack): measured for the
   // crack through the junction, the branch split off with the points along it.
   auto both = pointsOn(crack, -330, 330);
