@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <sstream>
 
 #include "quantify/crack_width.h"
 
@@ -95,18 +96,23 @@ TEST_CASE("a crack's contrast is believed only where the stretches it says are r
     for (std::uint64_t v = 0; v < 3; ++v) ms.push_back(crackIn(0, 400, 300, second, 30 + v));
     std::vector<std::vector<quantify::CrackView>> views(2);
     for (int v = 0; v < 3; ++v) views[0].push_back({v, geom::Pose{}, &ms[v]}), views[1].push_back({v, geom::Pose{}, &ms[3 + v]});
-    return views;
+    auto cal = quantify::calibrateWidths(views, quantify::CrackOptions{});
+    REQUIRE(cal.blurMeasured);
+    return std::pair{views, cal};
   };
   const quantify::CrackOptions o;
+  auto said = [](const quantify::CrackContrast& k) {
+    std::ostringstream out;
+    out << "contrast " << k.contrast << " at " << k.resolved << " places; " << k.resolvableResolved << " of " << k.resolvable
+        << " resolvable stretches resolved";
+    return out.str();
+  };
 
   SECTION("a thin dark crack with faint dips on it takes the run's contrast") {
     std::vector<quantify::CrackMeasurement> ms;
-    const auto views = run(thin, ms);
-    const auto cal = quantify::calibrateWidths(views, o);
-    REQUIRE(cal.blurMeasured);
+    const auto [views, cal] = run(thin, ms);
     const auto& k = cal.cracks[1];
-    INFO("thin crack: contrast " << k.contrast << " at " << k.resolved << " places; " << k.resolvableResolved << " of " << k.resolvable
-                                 << " resolvable stretches resolved");
+    INFO("thin crack: " << said(k));
     CHECK(k.resolved >= 3);  // the dips: without the test it would show its own contrast
     CHECK(k.contrast < 0.45);
     CHECK_FALSE(k.consistent);
@@ -121,12 +127,9 @@ TEST_CASE("a crack's contrast is believed only where the stretches it says are r
   }
   SECTION("a faint crack resolved where it is wide keeps its contrast") {
     std::vector<quantify::CrackMeasurement> ms;
-    const auto views = run(faint, ms);
-    const auto cal = quantify::calibrateWidths(views, o);
-    REQUIRE(cal.blurMeasured);
+    const auto [views, cal] = run(faint, ms);
     const auto& k = cal.cracks[1];
-    INFO("faint crack: contrast " << k.contrast << " at " << k.resolved << " places; " << k.resolvableResolved << " of " << k.resolvable
-                                  << " resolvable stretches resolved");
+    INFO("faint crack: " << said(k));
     CHECK(k.consistent);
     CHECK(k.shown);
     CHECK(std::abs(k.contrast - 0.4) < 0.05);
