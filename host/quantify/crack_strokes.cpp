@@ -19,7 +19,44 @@ cv::Point2d directionInto(const std::vector<cv::Point>& px, bool atStart, int sp
   return l > 0 ? d / l : cv::Point2d(0, 0);
 }
 
-Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg) {
+namespace {
+
+// The cells from a branch's fork to the junction it leaves its crack at, along the crack's arm that runs on through
+// the fork (`partner`, from the junction), or 0. Where the branch's band and the crack's run as one, the band is wider
+// than the crack's, the excess falling from the fork toward the junction; the junction lies about where it has fallen
+// to half its value at the fork. On crack_trace_test's drawn branches (20-30 degrees off a meandering crack, masks
+// 7.5 mm) the branch so measured came within 0.5 % of its length; with twice that stretch (where a linear fall would
+// end) 5-6 % long, with none 3.5-6.5 % short. No excess at the fork (under a fifth of the crack's width): the
+// branch leaves at an angle wide enough to fork where it leaves.
+double branchStep(const std::vector<cv::Point>& partner, bool partnerFromStart, const cv::Mat& dist, int span, int reach) {
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const int n = static_cast<int>(partner.size());
+  if (n < reach + span) return 0;
+  auto widthAt = [&](int i) { return 2.0 * dist.at<float>(partner[partnerFromStart ? i : n - 1 - i]); };
+  std::vector<double> crack, excess;
+  for (int i = reach; i < std::min(n, 2 * reach); ++i) crack.push_back(widthAt(i));
+  const double wCrack = median(crack);
+  for (int i = 0; i < reach; ++i) excess.push_back(widthAt(i) - wCrack);
+  // Smoothed over a third of the junction's reach, so a ragged edge neither ends the stretch nor makes one.
+  const int half = std::max(1, span / 3);
+  auto smoothed = [&](int i) {
+    std::vector<double> w;
+    for (int k = std::max(0, i - half); k <= std::min(reach - 1, i + half); ++k) w.push_back(excess[k]);
+    return median(w);
+  };
+  const double atFork = smoothed(0);
+  if (atFork < 0.2 * wCrack) return 0;
+  int last = 0;
+  while (last + 1 < reach && smoothed(last + 1) > 0.5 * atFork) ++last;
+  return std::min(last + 1, reach);
+}
+
+}  // namespace
+
+Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg, const cv::Mat* dist) {
   const std::size_t nc = sk.chains.size(), nn = sk.nodes.size();
   Strokes out;
   auto isJunction = [&](int n) { return n >= 0 && sk.nodeDegree[n] >= 3; };
@@ -74,6 +111,7 @@ Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg) {
   cluster::UnionFind stroke(nc);
   std::vector<std::tuple<int, double, int>> steps;          // (chain, cells crossed to its paired arm, junction)
   std::vector<std::pair<int, int>> unpaired;               // (chain, junction)
+  std::vector<std::pair<int, double>> branchSteps;         // (chain, cells from its fork on to the junction)
   const double straight = -std::cos(maxTurnDeg * M_PI / 180);
   out.endAtJunction.assign(nc, {false, false});
   for (const auto& [j, a] : arms) {
@@ -81,8 +119,10 @@ Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg) {
     if (a.size() >= 3)
       for (const auto& arm : a) out.endAtJunction[arm.chain][arm.end] = true;
     std::vector<char> used(a.size(), 0);
+    std::vector<int> partnerOf(a.size(), -1);
     auto pair = [&](std::size_t x, std::size_t y) {
       used[x] = used[y] = 1;
+      partnerOf[x] = static_cast<int>(y), partnerOf[y] = static_cast<int>(x);
       stroke.unite(a[x].chain, a[y].chain);
       steps.emplace_back(a[x].chain, cv::norm(a[x].at - a[y].at), j);
     };
@@ -99,8 +139,19 @@ Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg) {
       if (c > straight) break;
       if (!used[x] && !used[y]) pair(x, y);
     }
-    for (std::size_t x = 0; x < a.size(); ++x)
-      if (!used[x]) unpaired.emplace_back(a[x].chain, j);
+    for (std::size_t x = 0; x < a.size(); ++x) {
+      if (used[x]) continue;
+      unpaired.emplace_back(a[x].chain, j);
+      // The paired arm nearest the branch's direction is the side of the crack it leaves from; the one paired with
+      // it runs on through the fork, and the two bands are one along its first stretch.
+      int side = -1;
+      for (std::size_t y = 0; y < a.size(); ++y)
+        if (used[y] && (side < 0 || a[y].into.dot(a[x].into) > a[side].into.dot(a[x].into))) side = static_cast<int>(y);
+      if (!dist || side < 0 || a[side].into.dot(a[x].into) <= 0) continue;
+      const int partner = partnerOf[side];
+      branchSteps.emplace_back(a[x].chain, branchStep(sk.chains[a[partner].chain].pixels, a[partner].end == 0, *dist, span,
+                                                      std::max(reach, 2 * span)));
+    }
   }
   out.strokeOf.assign(nc, -1);
   std::map<int, int> index;
@@ -117,6 +168,8 @@ Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg) {
     out.throughCells[out.strokeOf[chain]] += cells;
     out.throughJunctions[out.strokeOf[chain]].push_back(j);
   }
+  out.branchCells.assign(out.count, 0);
+  for (const auto& [chain, cells] : branchSteps) out.branchCells[out.strokeOf[chain]] += cells;
   for (const auto& [chain, j] : unpaired) {
     auto& e = out.endJunctions[out.strokeOf[chain]];
     if (std::find(e.begin(), e.end(), j) == e.end()) e.push_back(j);

@@ -21,6 +21,7 @@ struct Strokes {
   int count = 0;
   std::vector<int> strokeOf;                   // per chain: its stroke; -1 for a chain inside a junction
   std::vector<double> throughCells;            // per stroke: the steps across junctions between its paired arms
+  std::vector<double> branchCells;             // per stroke: from its forks on to the junctions it leaves its crack at
   std::vector<std::vector<int>> endJunctions;      // per stroke: the junctions where it ends (an arm left unpaired)
   std::vector<std::vector<int>> throughJunctions;  // per stroke: the junctions it passes through (two arms paired)
   std::vector<int> junctionOf;                 // per node: its junction (nodes joined by chains inside one)
@@ -33,7 +34,11 @@ struct Strokes {
 // least 2 `span`): long enough that a crack's wiggle near the junction does not decide which arm continues it. At a
 // junction of three or more arms, arms are paired while they continue each other within `maxTurnDeg`; a junction of
 // two (a spur pruned away) is a bend, paired whatever its angle.
-Strokes strokesOf(const Skeleton& sk, int span, int reach = 0, double maxTurnDeg = 45);
+//
+// With `dist` (the band's distance transform), an arm left unpaired at a junction whose other arms pair (a branch
+// leaving its crack) is carried on to where its band leaves the crack's (`branchCells`): at a shallow angle the two
+// masks run as one band for a while and the thinning forks only where they part, short of the junction.
+Strokes strokesOf(const Skeleton& sk, int span, int reach = 0, double maxTurnDeg = 45, const cv::Mat* dist = nullptr);
 
 // Which crack (row of `covered`) each stroke is measured for, -1 for none. `covered[i][s]`: how much of stroke s
 // (in bins, of `bins[s]`) crack i's points lie along; a crack may claim a stroke it covers at least `minShare` of.

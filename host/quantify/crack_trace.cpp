@@ -275,6 +275,29 @@ double farthestApart(const std::vector<TraceEnd>& ends) {
   return d;
 }
 
+// Fills the holes of `band` (background pieces, 4-connected, that do not reach its border) of at most `maxArea` cells;
+// how many it filled.
+int fillHoles(cv::Mat& band, double maxArea) {
+  cv::Mat holes, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(band == 0, holes, stats, centroids, 4, CV_32S);
+  std::vector<char> fill(n, 0);
+  int filled = 0;
+  for (int i = 1; i < n; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT), y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH), h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const bool inside = x > 0 && y > 0 && x + w < band.cols && y + h < band.rows;
+    if (inside && stats.at<int>(i, cv::CC_STAT_AREA) <= maxArea) fill[i] = 1, ++filled;
+  }
+  if (filled == 0) return 0;
+  for (int y = 0; y < band.rows; ++y) {
+    const int* l = holes.ptr<int>(y);
+    std::uint8_t* b = band.ptr<std::uint8_t>(y);
+    for (int x = 0; x < band.cols; ++x)
+      if (fill[l[x]]) b[x] = 255;
+  }
+  return filled;
+}
+
 // The members' kept cells on one raster of `cell` (the finest member's) on `plane` (the first member's): each cell a
 // square of its own size, the whole closed by a few cells (the vote leaves ragged edges and pinholes). `origin`: the
 // raster's cell (0, 0) in cells on the plane. Empty when nothing is kept or the extent is not a crack's.
@@ -333,7 +356,7 @@ class StrokeMeasure {
     std::vector<float> widths;
     std::set<int> pieces;
     const int every = std::max(1, static_cast<int>(std::lround(1 / cell_)));
-    for (int s : strokes) t.length += st_.throughCells[s] * cell_;
+    for (int s : strokes) t.length += (st_.throughCells[s] + st_.branchCells[s]) * cell_;
     for (std::size_t k = 0; k < sk_.chains.size(); ++k) {
       if (st_.strokeOf[k] < 0 || std::find(strokes.begin(), strokes.end(), st_.strokeOf[k]) == strokes.end()) continue;
       const auto& c = sk_.chains[k];
@@ -576,22 +599,37 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   for (std::size_t m = 0; m < nm; ++m) out.lengths[m].cellMm = cell, out.lengths[m].views = members[m].trace->views();
   cv::Point origin;
   std::vector<int> cellsOf;
-  const cv::Mat band = networkBand(members, plane, cell, tau, origin, cellsOf);
+  cv::Mat band = networkBand(members, plane, cell, tau, origin, cellsOf);
   for (std::size_t m = 0; m < nm; ++m) out.lengths[m].cells = cellsOf[m];
   if (band.empty()) return out;
-  const Skeleton sk = skeletonize(band, 1.5);
+  Skeleton sk = skeletonize(band, 1.5);
   if (sk.chains.empty()) return out;
   cv::Mat dist;
-  cv::distanceTransform(band, dist, cv::DIST_L2, 3);
-  std::vector<float> widths;  // the band's width along its skeleton (cells)
-  for (const auto& c : sk.chains)
-    for (const auto& p : c.pixels) widths.push_back(2 * dist.at<float>(p));
-  std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
-  const double widthCells = widths[widths.size() / 2];
+  double widthCells = 0;  // the band's median width along its skeleton (cells)
+  auto measureBand = [&] {
+    cv::distanceTransform(band, dist, cv::DIST_L2, 3);
+    std::vector<float> widths;
+    for (const auto& c : sk.chains)
+      for (const auto& p : c.pixels) widths.push_back(2 * dist.at<float>(p));
+    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+    widthCells = widths[widths.size() / 2];
+  };
+  measureBand();
+  // Where a branch leaves its crack at a shallow angle, the two arms' masks part a little before their centre lines
+  // do, and the band holds a hole there that the thinning turns into a loop: the junction becomes two, one arm's
+  // direction is taken round the loop and the arms are paired wrongly (abutment 110: a crack's far half measured
+  // with its branch). A hole no larger than a square of half the band's width is such a gap. Larger ones stay: a
+  // speck of mask bridging the two a little after they parted leaves a sliver that, filled, would make the arms one
+  // band far past the junction (crack_trace_test); cracks enclosing a piece of concrete leave holes many widths across.
+  if (fillHoles(band, 0.25 * widthCells * widthCells) > 0) {
+    sk = skeletonize(band, 1.5);
+    if (sk.chains.empty()) return out;
+    measureBand();
+  }
   const int span = std::max(6, static_cast<int>(std::lround(1.5 * widthCells)));
   // Arms' directions over 50 mm beyond the junction's reach: on the generator's crack groups (25 branch pairs over
   // 13 scenes) the chord to 24 mm paired two branches with half their crack, the chord to 60 mm none.
-  const Strokes st = strokesOf(sk, span, static_cast<int>(std::lround(50 / cell)));
+  const Strokes st = strokesOf(sk, span, static_cast<int>(std::lround(50 / cell)), 45, &dist);
 
   // How much of each stroke each member's own points lie along, in 10 mm bins.
   const ChainBins chainBins(sk, band.size(), 10 / cell);

@@ -72,16 +72,20 @@ Rig rig(const std::vector<double>& centres, const std::vector<double>& tilts) {
   return r;
 }
 
-// The polylines' projections into one view, drawn `px` wide where `keep` says (all when empty).
+// The polylines' projections into one view, drawn `px` wide where `keep` says (all when empty), and `thin` ones
+// 3 px wide.
 cv::Mat region(const Rig& r, const View& v, const std::vector<Polyline>& lines, int px = 9,
-               const std::function<bool(const Vector3d&)>& keep = {}) {
+               const std::function<bool(const Vector3d&)>& keep = {}, const std::vector<Polyline>& thin = {}) {
   cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
-  for (const auto& line : lines)
+  auto draw = [&](const Polyline& line, int w) {
     for (std::size_t i = 1; i < line.size(); ++i) {
       if (keep && !keep(line[i])) continue;
       const auto a = r.cam.project(v.pose.apply(line[i - 1])), b = r.cam.project(v.pose.apply(line[i]));
-      if (a && b) cv::line(m, cv::Point(cvRound(a->x()), cvRound(a->y())), cv::Point(cvRound(b->x()), cvRound(b->y())), 255, px);
+      if (a && b) cv::line(m, cv::Point(cvRound(a->x()), cvRound(a->y())), cv::Point(cvRound(b->x()), cvRound(b->y())), 255, w);
     }
+  };
+  for (const auto& line : lines) draw(line, px);
+  for (const auto& line : thin) draw(line, 3);
   return m;
 }
 
@@ -110,20 +114,21 @@ double seen(const Rig& r, const View& v, const Polyline& p) {
   return static_cast<double>(in) / p.size();
 }
 
-// A trace on the plane of `own`, each view's region the lines drawn where `keep` says.
+// A trace on the plane of `own`, each view's region the lines drawn `px` wide where `keep` says.
 quantify::CrackTrace layOut(const Rig& r, const std::vector<Polyline>& lines,
-                            const std::function<bool(const Vector3d&)>& keep, const std::vector<Eigen::Vector3f>& own) {
+                            const std::function<bool(const Vector3d&)>& keep, const std::vector<Eigen::Vector3f>& own,
+                            int px = 9, const std::vector<Polyline>& thin = {}) {
   quantify::CrackTrace t(planeOf(own, r), 0.5);
   for (std::size_t k = 0; k < r.views.size(); ++k)
-    t.addView(static_cast<int>(k), region(r, r.views[k], lines, 9, keep), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+    t.addView(static_cast<int>(k), region(r, r.views[k], lines, px, keep, thin), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
   return t;
 }
 
-// A 200 mm branch leaving the crack at its sample 350 (x = 0), 35 degrees off its direction there.
-Polyline branchOf(const Polyline& crack) {
+// A 200 mm branch leaving the crack at its sample 350 (x = 0), `deg` degrees off its direction there.
+Polyline branchOf(const Polyline& crack, double deg = 35) {
   Polyline branch;
   const Vector3d at = crack[350];
-  const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + 35 * M_PI / 180;
+  const double heading = std::atan2(crack[355].y() - crack[345].y(), crack[355].x() - crack[345].x()) + deg * M_PI / 180;
   for (double s = 0; s <= 200; s += 1) branch.push_back(at + s * Vector3d(std::cos(heading), std::sin(heading), 0));
   return branch;
 }
@@ -322,6 +327,53 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   const auto farRight = traceOf({crack}, [](const Vector3d& p) { return p.x() >= 150; }, pointsOn(crack, 200, 330));
   const auto farLeft = traceOf({crack}, [](const Vector3d& p) { return p.x() < 0; }, pointsOn(crack, -330, -50));
   CHECK_FALSE(quantify::tracesJoin(farLeft, farRight));
+}
+
+TEST_CASE("a branch leaving its crack at a shallow angle is measured from the junction, not from where the masks part") {
+  // The masks 15 px (7.5 mm) wide, the branch 20-30 degrees off the crack: the two masks run as one band for
+  // 15-25 mm before they part, and the band's skeleton forks there. One instance holds the crack left of the
+  // junction and the branch (the clustering keeps a branch this close to its crack's direction with it), the other
+  // the crack's right half: the crack is measured through the junction, the branch from it. Then every view's mask
+  // also holds a speck bridging the two where they have just parted (a segmentation model's ragged outline), so
+  // the band holds a pinhole there.
+  const Polyline crack = crackLine();
+  const double truth = lengthOf(crack);
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  auto crackY = [](double x) { return 25 * std::sin(x / 90.0) + 6 * std::sin(x / 17.0); };
+  for (const bool speck : {false, true})
+    for (const double deg : {20.0, 25.0, 30.0}) {
+      const Polyline branch = branchOf(crack, deg);
+      Polyline branchSeen;
+      for (const auto& q : branch)
+        if (std::any_of(r.views.begin(), r.views.end(), [&](const View& v) {
+              const auto px = r.cam.project(v.pose.apply(q));
+              return px && r.cam.inside(*px);
+            }))
+          branchSeen.push_back(q);
+      // The speck: from the crack to the branch where their centre lines are 19 mm apart.
+      std::vector<Polyline> thin;
+      if (speck) {
+        const double s = 19 / std::sin(deg * M_PI / 180);
+        const Vector3d onBranch = branch[static_cast<std::size_t>(s)];
+        thin.push_back({Vector3d(onBranch.x(), crackY(onBranch.x()), 0), onBranch});
+      }
+      auto leftAndBranch = pointsOn(crack, -330, -12);
+      for (std::size_t i = 12; i < branch.size(); i += 3) leftAndBranch.push_back(branch[i].cast<float>());
+      const auto rightPoints = pointsOn(crack, 12, 330);
+      const auto leftTrace = layOut(r, {crack, branch}, [&](const Vector3d& p) { return p.x() < 0 || p.y() > crackY(p.x()) + 1; },
+                                    leftAndBranch, 15, thin);
+      const auto rightTrace = layOut(r, {crack}, [](const Vector3d& p) { return p.x() >= 0; }, rightPoints, 15);
+      const auto net = quantify::measureNetwork({{&leftTrace, &leftAndBranch}, {&rightTrace, &rightPoints}});
+      double crackLength = 0, branchLength = 0;
+      for (const auto& l : net.lengths) crackLength = std::max(crackLength, l.length);
+      for (const auto& sp : net.splits) branchLength = std::max(branchLength, sp.length.length);
+      for (const auto& l : net.lengths)
+        if (l.length < crackLength) branchLength = std::max(branchLength, l.length);
+      INFO((speck ? "with a speck, " : "") << deg << " degrees: crack " << crackLength << " (truth " << truth << "), branch "
+                                           << branchLength << " (in view " << lengthOf(branchSeen) << ")");
+      CHECK(std::abs(crackLength - truth) < 0.02 * truth);
+      CHECK(std::abs(branchLength - lengthOf(branchSeen)) < 0.03 * lengthOf(branchSeen));
+    }
 }
 
 TEST_CASE("a crack's piece beyond a gap in its band joins the crack; a piece beside it does not") {
