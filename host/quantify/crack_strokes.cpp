@@ -54,6 +54,27 @@ double branchStep(const std::vector<cv::Point>& partner, bool partnerFromStart, 
   return std::min(last + 1, reach);
 }
 
+// A chain's end at a junction: `at` its pixel there, `into` its direction beyond the junction's reach.
+struct Arm {
+  int chain = -1, end = 0;
+  cv::Point at;
+  cv::Point2d into;
+};
+
+// branchStep for the arm `x` left unpaired at a junction (`arms`, `partnerOf` each paired arm's partner, -1 for
+// none): the paired arm nearest its direction is the side of the crack it leaves from, and the one paired with that
+// runs on through the fork, the two bands one along its first stretch. 0 where no arm pairs, or the nearest leaves
+// at a right angle or wider (a T's bar).
+double branchStepAt(const Skeleton& sk, const std::vector<Arm>& arms, const std::vector<int>& partnerOf, std::size_t x,
+                    const cv::Mat& dist, int span, int reach) {
+  int side = -1;
+  for (std::size_t y = 0; y < arms.size(); ++y)
+    if (partnerOf[y] >= 0 && (side < 0 || arms[y].into.dot(arms[x].into) > arms[side].into.dot(arms[x].into))) side = static_cast<int>(y);
+  if (side < 0 || arms[side].into.dot(arms[x].into) <= 0) return 0;
+  const Arm& partner = arms[partnerOf[side]];
+  return branchStep(sk.chains[partner.chain].pixels, partner.end == 0, dist, span, reach);
+}
+
 }  // namespace
 
 Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg, const cv::Mat* dist) {
@@ -94,11 +115,6 @@ Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg, co
   out.junctionOf.resize(nn);
   for (std::size_t n = 0; n < nn; ++n) out.junctionOf[n] = junction.find(static_cast<int>(n));
 
-  struct Arm {
-    int chain = -1, end = 0;
-    cv::Point at;
-    cv::Point2d into;
-  };
   std::map<int, std::vector<Arm>> arms;  // junction -> the chain ends there
   for (std::size_t k = 0; k < nc; ++k) {
     if (inner[k]) continue;
@@ -118,10 +134,8 @@ Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg, co
     if (a.size() < 2) continue;  // a free end
     if (a.size() >= 3)
       for (const auto& arm : a) out.endAtJunction[arm.chain][arm.end] = true;
-    std::vector<char> used(a.size(), 0);
-    std::vector<int> partnerOf(a.size(), -1);
+    std::vector<int> partnerOf(a.size(), -1);  // each arm's paired arm, -1 for none yet
     auto pair = [&](std::size_t x, std::size_t y) {
-      used[x] = used[y] = 1;
       partnerOf[x] = static_cast<int>(y), partnerOf[y] = static_cast<int>(x);
       stroke.unite(a[x].chain, a[y].chain);
       steps.emplace_back(a[x].chain, cv::norm(a[x].at - a[y].at), j);
@@ -137,20 +151,12 @@ Strokes strokesOf(const Skeleton& sk, int span, int reach, double maxTurnDeg, co
 
     for (const auto& [c, x, y] : pairs) {
       if (c > straight) break;
-      if (!used[x] && !used[y]) pair(x, y);
+      if (partnerOf[x] < 0 && partnerOf[y] < 0) pair(x, y);
     }
     for (std::size_t x = 0; x < a.size(); ++x) {
-      if (used[x]) continue;
+      if (partnerOf[x] >= 0) continue;
       unpaired.emplace_back(a[x].chain, j);
-      // The paired arm nearest the branch's direction is the side of the crack it leaves from; the one paired with
-      // it runs on through the fork, and the two bands are one along its first stretch.
-      int side = -1;
-      for (std::size_t y = 0; y < a.size(); ++y)
-        if (used[y] && (side < 0 || a[y].into.dot(a[x].into) > a[side].into.dot(a[x].into))) side = static_cast<int>(y);
-      if (!dist || side < 0 || a[side].into.dot(a[x].into) <= 0) continue;
-      const int partner = partnerOf[side];
-      branchSteps.emplace_back(a[x].chain, branchStep(sk.chains[a[partner].chain].pixels, a[partner].end == 0, *dist, span,
-                                                      std::max(reach, 2 * span)));
+      if (dist) branchSteps.emplace_back(a[x].chain, branchStepAt(sk, a, partnerOf, x, *dist, span, std::max(reach, 2 * span)));
     }
   }
   out.strokeOf.assign(nc, -1);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <opencv2/imgproc.hpp>
 
@@ -296,6 +297,37 @@ int fillHoles(cv::Mat& band, double maxArea) {
       if (fill[l[x]]) b[x] = 255;
   }
   return filled;
+}
+
+// A network's band as the strokes are found on it: its skeleton, its distance transform and its median width along
+// the skeleton (cells), its pinholes filled first. Where a branch leaves its crack at a shallow angle, the two arms'
+// masks part a little before their centre lines do, and the band holds a hole there that the thinning turns into a
+// loop: the junction becomes two, one arm's direction is taken round the loop and the arms are paired wrongly
+// (abutment 110: a crack's far half measured with its branch). A hole no larger than a square of half the band's
+// width is such a gap. Larger ones stay: a speck of mask bridging the two a little after they parted leaves a sliver
+// that, filled, would make the arms one band far past the junction (crack_trace_test); cracks enclosing a piece of
+// concrete leave holes many widths across. None where the band has no skeleton.
+struct BandShape {
+  Skeleton skeleton;
+  cv::Mat dist;
+  double widthCells = 0;
+};
+std::optional<BandShape> bandShape(cv::Mat& band) {
+  BandShape b;
+  auto measure = [&] {
+    b.skeleton = skeletonize(band, 1.5);
+    if (b.skeleton.chains.empty()) return false;
+    cv::distanceTransform(band, b.dist, cv::DIST_L2, 3);
+    std::vector<float> widths;
+    for (const auto& c : b.skeleton.chains)
+      for (const auto& p : c.pixels) widths.push_back(2 * b.dist.at<float>(p));
+    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
+    b.widthCells = widths[widths.size() / 2];
+    return true;
+  };
+  if (!measure()) return std::nullopt;
+  if (fillHoles(band, 0.25 * b.widthCells * b.widthCells) > 0 && !measure()) return std::nullopt;
+  return b;
 }
 
 // The members' kept cells on one raster of `cell` (the finest member's) on `plane` (the first member's): each cell a
@@ -602,30 +634,9 @@ NetworkLengths measureNetwork(const std::vector<NetworkMember>& members, double 
   cv::Mat band = networkBand(members, plane, cell, tau, origin, cellsOf);
   for (std::size_t m = 0; m < nm; ++m) out.lengths[m].cells = cellsOf[m];
   if (band.empty()) return out;
-  Skeleton sk = skeletonize(band, 1.5);
-  if (sk.chains.empty()) return out;
-  cv::Mat dist;
-  double widthCells = 0;  // the band's median width along its skeleton (cells)
-  auto measureBand = [&] {
-    cv::distanceTransform(band, dist, cv::DIST_L2, 3);
-    std::vector<float> widths;
-    for (const auto& c : sk.chains)
-      for (const auto& p : c.pixels) widths.push_back(2 * dist.at<float>(p));
-    std::nth_element(widths.begin(), widths.begin() + widths.size() / 2, widths.end());
-    widthCells = widths[widths.size() / 2];
-  };
-  measureBand();
-  // Where a branch leaves its crack at a shallow angle, the two arms' masks part a little before their centre lines
-  // do, and the band holds a hole there that the thinning turns into a loop: the junction becomes two, one arm's
-  // direction is taken round the loop and the arms are paired wrongly (abutment 110: a crack's far half measured
-  // with its branch). A hole no larger than a square of half the band's width is such a gap. Larger ones stay: a
-  // speck of mask bridging the two a little after they parted leaves a sliver that, filled, would make the arms one
-  // band far past the junction (crack_trace_test); cracks enclosing a piece of concrete leave holes many widths across.
-  if (fillHoles(band, 0.25 * widthCells * widthCells) > 0) {
-    sk = skeletonize(band, 1.5);
-    if (sk.chains.empty()) return out;
-    measureBand();
-  }
+  const auto shape = bandShape(band);
+  if (!shape) return out;
+  const auto& [sk, dist, widthCells] = *shape;
   const int span = std::max(6, static_cast<int>(std::lround(1.5 * widthCells)));
   // Arms' directions over 50 mm beyond the junction's reach: on the generator's crack groups (25 branch pairs over
   // 13 scenes) the chord to 24 mm paired two branches with half their crack, the chord to 60 mm none.

@@ -22,10 +22,13 @@ namespace {
 
 using Polyline = std::vector<Vector3d>;
 
-// The crack: x from -350 to 350 mm on the wall z = 0, meandering 25 mm either side.
+// The crack's y at x on the wall: meandering 25 mm either side, wiggling 6 mm.
+double crackY(double x) { return 25 * std::sin(x / 90.0) + 6 * std::sin(x / 17.0); }
+
+// The crack: x from -350 to 350 mm on the wall z = 0.
 Polyline crackLine(double x0 = -350, double x1 = 350) {
   Polyline p;
-  for (double x = x0; x <= x1 + 1e-9; x += 1) p.emplace_back(x, 25 * std::sin(x / 90.0) + 6 * std::sin(x / 17.0), 0);
+  for (double x = x0; x <= x1 + 1e-9; x += 1) p.emplace_back(x, crackY(x), 0);
   return p;
 }
 double lengthOf(const Polyline& p) {
@@ -112,6 +115,18 @@ double seen(const Rig& r, const View& v, const Polyline& p) {
   for (const auto& q : p)
     if (const auto px = r.cam.project(v.pose.apply(q)); px && r.cam.inside(*px)) ++in;
   return static_cast<double>(in) / p.size();
+}
+
+// The part of `p` some view holds in its image.
+Polyline seenPart(const Rig& r, const Polyline& p) {
+  Polyline out;
+  for (const auto& q : p)
+    if (std::any_of(r.views.begin(), r.views.end(), [&](const View& v) {
+          const auto px = r.cam.project(v.pose.apply(q));
+          return px && r.cam.inside(*px);
+        }))
+      out.push_back(q);
+  return out;
 }
 
 // A trace on the plane of `own`, each view's region the lines drawn `px` wide where `keep` says.
@@ -280,13 +295,7 @@ TEST_CASE("a crack split in two joins; a crack and its branch do not") {
   const auto rightAndBranch = layOut(r, {crack, branch}, [](const Vector3d& p) { return p.x() >= -10; }, withBranch);
   const auto leftOfCut = layOut(r, {crack}, [](const Vector3d& p) { return p.x() < -10; }, leftPoints);
   const auto net = quantify::measureNetwork({{&leftOfCut, &leftPoints}, {&rightAndBranch, &withBranch}});
-  Polyline branchSeen;  // the views are 270 mm tall: the branch leaves them 150 mm from the crack
-  for (const auto& q : branch)
-    if (std::any_of(r.views.begin(), r.views.end(), [&](const View& v) {
-          const auto px = r.cam.project(v.pose.apply(q));
-          return px && r.cam.inside(*px);
-        }))
-      branchSeen.push_back(q);
+  const Polyline branchSeen = seenPart(r, branch);  // the views are 270 mm tall: the branch leaves them 150 mm from the crack
   INFO("crack " << net.lengths[0].length << " (truth " << truth << "), branch " << net.lengths[1].length << " (in view "
                 << lengthOf(branchSeen) << ")");
   CHECK(std::abs(net.lengths[0].length - truth) < 0.02 * truth);
@@ -334,26 +343,20 @@ TEST_CASE("a branch leaving its crack at a shallow angle is measured from the ju
   // 15-25 mm before they part, and the band's skeleton forks there. One instance holds the crack left of the
   // junction and the branch (the clustering keeps a branch this close to its crack's direction with it), the other
   // the crack's right half: the crack is measured through the junction, the branch from it. Then every view's mask
-  // also holds a speck bridging the two where they have just parted (a segmentation model's ragged outline), so
-  // the band holds a pinhole there.
+  // also holds a speck bridging the two a little after they parted (a segmentation model's ragged outline), where
+  // their centre lines are 13, 16 or 19 mm apart: the band holds a hole there. At 13 mm it is a pinhole, filled (left,
+  // the 20-degree crack came out 3 % long); at 16 mm a sliver that, filled, would make the two one band past the
+  // junction (the 20-degree branch was paired with the crack's far half), so it stays.
   const Polyline crack = crackLine();
   const double truth = lengthOf(crack);
   const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
-  auto crackY = [](double x) { return 25 * std::sin(x / 90.0) + 6 * std::sin(x / 17.0); };
-  for (const bool speck : {false, true})
+  for (const double speckMm : {0.0, 13.0, 16.0, 19.0})
     for (const double deg : {20.0, 25.0, 30.0}) {
       const Polyline branch = branchOf(crack, deg);
-      Polyline branchSeen;
-      for (const auto& q : branch)
-        if (std::any_of(r.views.begin(), r.views.end(), [&](const View& v) {
-              const auto px = r.cam.project(v.pose.apply(q));
-              return px && r.cam.inside(*px);
-            }))
-          branchSeen.push_back(q);
-      // The speck: from the crack to the branch where their centre lines are 19 mm apart.
+      const Polyline branchSeen = seenPart(r, branch);
       std::vector<Polyline> thin;
-      if (speck) {
-        const double s = 19 / std::sin(deg * M_PI / 180);
+      if (speckMm > 0) {
+        const double s = speckMm / std::sin(deg * M_PI / 180);
         const Vector3d onBranch = branch[static_cast<std::size_t>(s)];
         thin.push_back({Vector3d(onBranch.x(), crackY(onBranch.x()), 0), onBranch});
       }
@@ -369,7 +372,7 @@ TEST_CASE("a branch leaving its crack at a shallow angle is measured from the ju
       for (const auto& sp : net.splits) branchLength = std::max(branchLength, sp.length.length);
       for (const auto& l : net.lengths)
         if (l.length < crackLength) branchLength = std::max(branchLength, l.length);
-      INFO((speck ? "with a speck, " : "") << deg << " degrees: crack " << crackLength << " (truth " << truth << "), branch "
+      INFO("speck at " << speckMm << " mm, " << deg << " degrees: crack " << crackLength << " (truth " << truth << "), branch "
                                            << branchLength << " (in view " << lengthOf(branchSeen) << ")");
       CHECK(std::abs(crackLength - truth) < 0.02 * truth);
       CHECK(std::abs(branchLength - lengthOf(branchSeen)) < 0.03 * lengthOf(branchSeen));
