@@ -155,12 +155,11 @@ void main_lattice() {
 // The quad walk, where rows and the step are multiples of 4 pixels (every real camera, and the pipeline's
 // step, scale::areaStep): the lattice walk above with quads (four pixels side by side) for pixels. The quads
 // step / 4 apart form lattices that need nothing from one another; each thread takes a block of one,
-// SM_QUAD_COLS quad columns by SM_QUAD_ROWS rows, and walks it row by row holding the quads above, the row's
+// SM_QUAD_COLS quad columns by p.quad_rows rows, and walks it row by row holding the quads above, the row's
 // with a quad either side, and the quads below. Every load and store is a whole vec4 (lavapipe pays per load
-// and store instruction, not per byte): per quad about 5 + 24 / SM_QUAD_ROWS loads and three stores, where
-// one column of quads per thread made 10.5 loads (each row's neighbours are other threads' quads) and the
-// lattice walk about 30 scalar ones. Consecutive threads take consecutive phases, so a subgroup reads
-// consecutive quads where step / 4 >= its size.
+// and store instruction, not per byte): per quad about 1.5 + 2 / p.quad_rows quad reads of three vec4
+// loads each, and three stores. Consecutive threads take consecutive phases, so a subgroup reads consecutive
+// quads where step / 4 >= its size.
 struct Quad {
   vec4 d, rx, ry;
 };
@@ -178,13 +177,17 @@ Quad read_quad(int qx, int y) {
 
 Point quad_point(Quad q, int j) { return Point(q.d[j], vec2(q.rx[j], q.ry[j])); }
 
-const int QCOLS = int(SM_QUAD_COLS);
+float quad_footprint(Quad above, Quad row, Quad below, Quad right, Quad left, int j, float inv_k) {
+  return footprint(quad_point(row, j), quad_point(right, j), quad_point(left, j), quad_point(below, j),
+                   quad_point(above, j), inv_k);
+}
 
 void write_quad(int qx, int y, Quad above, Quad row, Quad below, Quad right, Quad left, float inv_k) {
-  vec4 a;
-  for (int j = 0; j < 4; ++j)
-    a[j] = footprint(quad_point(row, j), quad_point(right, j), quad_point(left, j), quad_point(below, j),
-                     quad_point(above, j), inv_k);
+  if (qx >= int(p.width / 4u)) return;
+  const vec4 a = vec4(quad_footprint(above, row, below, right, left, 0, inv_k),
+                      quad_footprint(above, row, below, right, left, 1, inv_k),
+                      quad_footprint(above, row, below, right, left, 2, inv_k),
+                      quad_footprint(above, row, below, right, left, 3, inv_k));
   const bvec4 valid = equal(uvec4(greaterThan(row.d, vec4(0.0))) & uvec4(not(isnan(row.rx))), uvec4(1u));
   const uint q = uint(y) * (p.width / 4u) + uint(qx);
   const vec4 nan4 = vec4(nan_value());
@@ -193,39 +196,46 @@ void write_quad(int qx, int y, Quad above, Quad row, Quad below, Quad right, Qua
   area_quads[q] = mix(nan4, a, valid);
 }
 
+// A row of a block's SM_QUAD_COLS = 4 quad columns, as plain values: an array in a loop the driver does not
+// unroll would be memory (the Row above says the same of the lattice walk).
+shared float quad_cols_must_be_4[SM_QUAD_COLS == 4u ? 1 : -1];
+struct QuadRow {
+  Quad c0, c1, c2, c3;
+};
+
+QuadRow read_quad_row(int q0, int y, int kq) {
+  return QuadRow(read_quad(q0, y), read_quad(q0 + kq, y), read_quad(q0 + 2 * kq, y), read_quad(q0 + 3 * kq, y));
+}
+
 void main_quads() {
   const uint t = (gl_WorkGroupID.y * p.groups_x + gl_WorkGroupID.x) * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
-  const uint k = max(p.step, 4u), kq = k / 4u;
+  const uint k = max(p.step, 4u), kq = k / 4u, rows = max(p.quad_rows, 1u);
   const uint quads_per_row = p.width / 4u;
   const uint blocks_x = ((quads_per_row + kq - 1u) / kq + SM_QUAD_COLS - 1u) / SM_QUAD_COLS;
-  const uint blocks_y = ((p.height + k - 1u) / k + SM_QUAD_ROWS - 1u) / SM_QUAD_ROWS;
+  const uint blocks_y = ((p.height + k - 1u) / k + rows - 1u) / rows;
   if (t >= kq * k * blocks_x * blocks_y) return;
-  // Once per thread: its phase in quads along the row (fastest), block along the row, phase in y, block in y:
-  // a work group's threads read a few long runs of their rows.
+  // Once per thread: its phase in quads along the row (fastest), block along the row, block in y, phase in y.
+  // A work group's threads read a few long runs of their rows, and the next groups take the blocks below
+  // them in the same phase: the rows two blocks share (one's last two, the next one's first two) are read
+  // again while they are still in the cache. With the phase in y before the block in y, that second read
+  // came a ninth of the image later, from memory (README, Benchmark: what changed the kernels).
   const uint phase_q = t % kq, rest = t / kq;
   const uint bx = rest % blocks_x, rest2 = rest / blocks_x;
-  const uint phase_y = rest2 % k, by = rest2 / k;
+  const uint by = rest2 % blocks_y, phase_y = rest2 / blocks_y;
   const int q0 = int(phase_q + bx * SM_QUAD_COLS * kq);  // quad column of the block's first lattice column
-  const int y0 = int(phase_y + by * SM_QUAD_ROWS * k);
+  const int y0 = int(phase_y + by * rows * k);
   const int ki = int(k), kqi = int(kq);
   const float inv_k = 1.0 / float(k);
-  Quad above[QCOLS], row[QCOLS];
-  for (int c = 0; c < QCOLS; ++c) {
-    above[c] = read_quad(q0 + c * kqi, y0 - ki);
-    row[c] = read_quad(q0 + c * kqi, y0);
-  }
-  for (uint r = 0u; r < SM_QUAD_ROWS; ++r) {
+  QuadRow above = read_quad_row(q0, y0 - ki, kqi), row = read_quad_row(q0, y0, kqi);
+  for (uint r = 0u; r < rows; ++r) {
     const int y = y0 + int(r) * ki;
     if (y >= int(p.height)) break;
-    Quad below[QCOLS];
-    for (int c = 0; c < QCOLS; ++c) below[c] = read_quad(q0 + c * kqi, y + ki);
-    const Quad left = read_quad(q0 - kqi, y), right = read_quad(q0 + QCOLS * kqi, y);
-    for (int c = 0; c < QCOLS; ++c) {
-      const int qx = q0 + c * kqi;
-      if (qx >= int(quads_per_row)) break;
-      write_quad(qx, y, above[c], row[c], below[c], c + 1 < QCOLS ? row[min(c + 1, QCOLS - 1)] : right,
-                 c > 0 ? row[max(c - 1, 0)] : left, inv_k);
-    }
+    const QuadRow below = read_quad_row(q0, y + ki, kqi);
+    const Quad left = read_quad(q0 - kqi, y), right = read_quad(q0 + 4 * kqi, y);
+    write_quad(q0, y, above.c0, row.c0, below.c0, row.c1, left, inv_k);
+    write_quad(q0 + kqi, y, above.c1, row.c1, below.c1, row.c2, row.c0, inv_k);
+    write_quad(q0 + 2 * kqi, y, above.c2, row.c2, below.c2, row.c3, row.c1, inv_k);
+    write_quad(q0 + 3 * kqi, y, above.c3, row.c3, below.c3, right, row.c2, inv_k);
     above = row;
     row = below;
   }

@@ -32,8 +32,11 @@ void ScaleMap::run(const Buffer& depth, const Buffer& rays, const ScaleMapParams
   const bool quads = params.width % 4 == 0 && k % 4 == 0;
   const std::uint64_t latticeRows = (params.height + k - 1) / k;
   const std::uint64_t kq = k / 4, quadCols = (params.width / 4 + kq - 1) / std::max<std::uint64_t>(kq, 1);
-  const std::uint64_t threads = quads ? kq * k * ((quadCols + SM_QUAD_COLS - 1) / SM_QUAD_COLS) *
-                                            ((latticeRows + SM_QUAD_ROWS - 1) / SM_QUAD_ROWS)
+  // The quad walk's blocks: as few as SM_QUAD_ROWS_MAX rows allow, the lattice's rows spread evenly over them
+  // (34 rows in 3 blocks of 12, not 3 of 12 and one of 1 row).
+  const std::uint64_t quadBlocksY = std::max<std::uint64_t>((latticeRows + SM_QUAD_ROWS_MAX - 1) / SM_QUAD_ROWS_MAX, 1);
+  const std::uint64_t quadRows = std::max<std::uint64_t>((latticeRows + quadBlocksY - 1) / quadBlocksY, 1);
+  const std::uint64_t threads = quads ? kq * k * ((quadCols + SM_QUAD_COLS - 1) / SM_QUAD_COLS) * quadBlocksY
                                       : k * k * (((params.width + k - 1) / k + SM_BLOCK_COLS - 1) / SM_BLOCK_COLS) *
                                             ((latticeRows + SM_BLOCK_ROWS - 1) / SM_BLOCK_ROWS);
   if (threads > 0xffffffffull) throw EngineError("scale_map: step " + std::to_string(k) + " too large for the image");
@@ -41,6 +44,7 @@ void ScaleMap::run(const Buffer& depth, const Buffer& rays, const ScaleMapParams
   ScaleMapParams p = params;
   p.groups_x = g.x;
   p.quads = quads ? 1u : 0u;
+  p.quad_rows = static_cast<std::uint32_t>(quadRows);
   Recorder rec(ctx_, true);
   rec.dispatch(pipeline_, {{&depth, 0, n * 4}, {&rays, 0, n * sizeof(vec2)}, {&sx_}, {&sy_}, {&area_}}, p, g);
   rec.submitAndWait();

@@ -23,11 +23,11 @@ DM_CONST uint SM_LOCAL_SIZE_DEFAULT = 128u;
 // Each thread computes a block of one lattice of pixels `step` apart (see scale_map.comp): this many
 // lattice columns (the shader's row is written for 4) by rows. Where the width and the step are multiples of 4
 // it takes a block of quads (four pixels side by side) step / 4 quads apart instead, SM_QUAD_COLS by
-// SM_QUAD_ROWS.
+// quad_rows (at most SM_QUAD_ROWS_MAX).
 DM_CONST uint SM_BLOCK_COLS = 4u;
 DM_CONST uint SM_BLOCK_ROWS = 16u;
-DM_CONST uint SM_QUAD_COLS = 4u;  // quad columns of a quad-walk block
-DM_CONST uint SM_QUAD_ROWS = 4u;  // its rows
+DM_CONST uint SM_QUAD_COLS = 4u;       // quad columns of a quad-walk block
+DM_CONST uint SM_QUAD_ROWS_MAX = 12u;  // its rows at most: the engine spreads the lattice's rows evenly over blocks
 
 struct ScaleMapParams {
   uint width, height;
@@ -39,10 +39,11 @@ struct ScaleMapParams {
               // pixel keeps its quantization out of the surface's tilt
   uint distorted;  // 0: pinhole rays (|J| = 1 / (fx fy) exactly); 1: |J| from the ray map
   uint quads;      // set by the engine: 1 walks quads of 4 pixels (width a multiple of 4), 0 the lattice
+  uint quad_rows;  // set by the engine: rows of a quad-walk block (<= SM_QUAD_ROWS_MAX)
 };
 DM_IFACE_END
 
 #ifdef __cplusplus
-static_assert(sizeof(dm::iface::ScaleMapParams) == 40);
+static_assert(sizeof(dm::iface::ScaleMapParams) == 44);
 #endif
 #endif
