@@ -46,6 +46,7 @@ add_library(defectmap_host STATIC
   quantify/crack_points.cpp
   quantify/crack_strokes.cpp
   quantify/crack_trace.cpp
+  quantify/crack_network.cpp
   quantify/area.cpp
   quantify/mask_components.cpp
   quantify/region_refine.cpp

@@ -10,6 +10,7 @@
 #include "cluster/union_find.h"
 #include "core/classes.h"
 #include "progress.h"
+#include "quantify/crack_network.h"
 
 namespace dm::run {
 

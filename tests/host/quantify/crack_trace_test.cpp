@@ -12,6 +12,7 @@
 
 #include "cluster/instances.h"
 #include "geom/pose.h"
+#include "quantify/crack_network.h"
 #include "quantify/crack_trace.h"
 #include "scale/align.h"
 
