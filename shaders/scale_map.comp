@@ -131,8 +131,9 @@ void main_lattice() {
   const uint lattice_cols = (p.width + k - 1u) / k, lattice_rows = (p.height + k - 1u) / k;
   const uint blocks_x = (lattice_cols + COLS - 1u) / COLS, blocks_y = (lattice_rows + ROWS - 1u) / ROWS;
   if (t >= k * k * blocks_x * blocks_y) return;
-  // Once per thread: its phases and block (phase_x fastest).
-  const uint phase_x = t % k, phase_y = (t / k) % k, block = t / (k * k);
+  // Once per thread: its phase in x (fastest), block, phase in y: the next threads after a block take the blocks
+  // below it in the same phases, so the rows two blocks share are read again from the cache (as in the quad walk).
+  const uint phase_x = t % k, block = (t / k) % (blocks_x * blocks_y), phase_y = t / (k * blocks_x * blocks_y);
   const int x0 = int(phase_x + (block % blocks_x) * COLS * k);  // pixel column of the block's first lattice column
   const int y0 = int(phase_y + (block / blocks_x) * ROWS * k);
   const int ki = int(k);
