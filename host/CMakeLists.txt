@@ -25,6 +25,7 @@ add_library(defectmap_host STATIC
   vote/region_classes.cpp
   eval/detection_eval.cpp
   eval/ground_truth.cpp
+  eval/miss_views.cpp
   detect/masks.cpp
   detect/annotations.cpp
   detect/tiles.cpp

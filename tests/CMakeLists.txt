@@ -26,6 +26,7 @@ add_executable(defectmap_tests
   kernels/project_vote_test.cpp
   host/vote/vote_test.cpp
   host/eval/mistakes_test.cpp
+  host/eval/miss_views_test.cpp
   host/vote/region_classes_test.cpp
   host/run/defect_records_test.cpp
   host/vote/abutment_voting_test.cpp
@@ -124,6 +125,9 @@ assert len(j['false_positives']) == j['predicted'] - j['true_positives'], j
 assert len(j['misses']) == j['ground_truth'] - j['true_positives'], j
 for e in j['false_positives'] + j['misses']:
     assert e['kind'] and len(e['centroid_mm']) == 3, e
+for e in j['misses']:
+    v = e['views']
+    assert v['holding'] >= v['detected'] >= v['with_class'] >= 0, e
 W = [m for m in j['matches'] if 'mean_width_mm' in m]
 inside = sum(abs(m['mean_width_mm'][0] - m['mean_width_mm'][1]) <= m['mean_width_uncertainty_mm'] for m in W)
 assert W and abs(j['crack_width_inside_interval'] - inside / len(W)) < 1e-9, j

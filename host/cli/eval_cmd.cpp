@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "eval/detection_eval.h"
 #include "eval/ground_truth.h"
+#include "eval/miss_views.h"
 #include "io/colmap_model.h"
 #include "io/format_error.h"
 #include "report/ply.h"
@@ -113,8 +114,9 @@ Eigen::Vector3d gtCentre(const eval::GroundTruth& gt, int g) {
   return d.points.empty() ? c : c / static_cast<double>(d.points.size());
 }
 
-// The false positives and the misses, with where they are and what they are.
-json mistakesJson(const json& pred, const eval::GroundTruth& gt, const eval::Mistakes& m) {
+// The false positives and the misses, with where they are and what they are; each miss with the frames of the
+// scene (beside gt.json) that hold it and those whose detector masks cover it (eval/miss_views.h).
+json mistakesJson(const json& pred, const eval::GroundTruth& gt, const eval::Mistakes& m, const fs::path& sceneDir) {
   json fps = json::array(), misses = json::array();
   const auto& defs = pred.at("defects");
   for (const auto& f : m.falsePositives) {
@@ -124,9 +126,14 @@ json mistakesJson(const json& pred, const eval::GroundTruth& gt, const eval::Mis
     if (f.gt >= 0) e["gt"] = f.gt, e["gt_class"] = kClassNames[gt.defects[f.gt].cls];
     fps.push_back(e);
   }
+  std::vector<int> missed, missedClass;
+  for (const auto& x : m.misses) missed.push_back(gt.defects[x.gt].id), missedClass.push_back(gt.defects[x.gt].cls);
+  const auto views = eval::missViews(sceneDir, missed, missedClass);
   for (const auto& x : m.misses) {
     const Eigen::Vector3d c = gtCentre(gt, x.gt);
     json e = {{"gt", x.gt}, {"class", kClassNames[gt.defects[x.gt].cls]}, {"centroid_mm", {c.x(), c.y(), c.z()}}, {"kind", x.kind}};
+    if (const auto v = views.find(gt.defects[x.gt].id); v != views.end())
+      e["views"] = {{"holding", v->second.holding}, {"detected", v->second.detected}, {"with_class", v->second.withClass}};
     if (x.instance >= 0) e["id"] = defs[x.instance].at("id"), e["pred_class"] = kClassNames[defs[x.instance].at("class").get<int>()];
     misses.push_back(e);
   }
@@ -144,10 +151,19 @@ void printMistakes(const json& mj) {
     std::printf("false positive #%d %s at %s, %d points: %s%s\n", f["id"].get<int>(), f["class"].get<std::string>().c_str(),
                 where(f["centroid_mm"]).c_str(), f["points"].get<int>(), f["kind"].get<std::string>().c_str(),
                 f.contains("gt") ? (" (on GT " + std::to_string(f["gt"].get<int>()) + ", " + f["gt_class"].get<std::string>() + ")").c_str() : "");
-  for (const auto& x : mj["misses"])
-    std::printf("miss: GT %d %s at %s: %s%s\n", x["gt"].get<int>(), x["class"].get<std::string>().c_str(), where(x["centroid_mm"]).c_str(),
+  for (const auto& x : mj["misses"]) {
+    std::string views;
+    if (x.contains("views")) {
+      const auto& v = x["views"];
+      views = "; the masks cover it in " + std::to_string(v["detected"].get<int>()) + " of the " +
+              std::to_string(v["holding"].get<int>()) + " frames that hold it (" + std::to_string(v["with_class"].get<int>()) +
+              " with its class)";
+    }
+    std::printf("miss: GT %d %s at %s: %s%s%s\n", x["gt"].get<int>(), x["class"].get<std::string>().c_str(), where(x["centroid_mm"]).c_str(),
                 x["kind"].get<std::string>().c_str(),
-                x.contains("id") ? (" (#" + std::to_string(x["id"].get<int>()) + ", " + x["pred_class"].get<std::string>() + ")").c_str() : "");
+                x.contains("id") ? (" (#" + std::to_string(x["id"].get<int>()) + ", " + x["pred_class"].get<std::string>() + ")").c_str() : "",
+                views.c_str());
+  }
 }
 
 // Measurement errors of the matched defects.
@@ -293,7 +309,7 @@ Handler addEval(CLI::App& app) {
     const json alignment = alignToTruth(fs::path(*predPath).parent_path(), fs::path(*gtPath).parent_path() / "gt_sparse", cloud);
     const Scored scored = scoreRun(pred, cloud, gt, *tol);
     const Errors err = measurementErrors(pred, gt, scored.score);
-    const json mistakes = mistakesJson(pred, gt, scored.mistakes);
+    const json mistakes = mistakesJson(pred, gt, scored.mistakes, fs::path(*gtPath).parent_path());
     if (*asJson) {
       json out = figures(scored.score, err, alignment);
       out.update(mistakes);
