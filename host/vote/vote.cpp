@@ -185,17 +185,7 @@ Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2, std
     if (v.observations == 0) continue;
     const double J = v.observations;
     l.vd[i] = static_cast<float>(v.anyDefect / J);
-    if (v.observations < minObservations) {
-      // Too few views for a ratio to mean anything, unless at least two saw it and every one of them detected it
-      // with one class: no single false detection makes such a point.
-      int unanimous = -1;
-      for (int c = 0; c < static_cast<int>(iface::PV_CLASSES); ++c)
-        if (v.perClass[c] == v.observations) unanimous = c;
-      if (v.observations < 2 || unanimous < 0) continue;
-      l.cls[i] = unanimous;
-      l.vc[i] = 1;
-      continue;
-    }
+    if (v.observations < minObservations) continue;  // too few views for a ratio to mean anything
     if (v.anyDefect / J < tau1) continue;           // stage 1: not a defect point
     int best = -1;
     for (int c = 0; c < static_cast<int>(iface::PV_CLASSES); ++c)

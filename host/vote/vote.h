@@ -96,9 +96,8 @@ struct Labels {
   std::vector<int> cls;       // per point: class 0..8, or -1 (not a defect point, or inconsistently classified)
   std::vector<float> vd, vc;  // the ratios (vc of the chosen class; 0 where not observed)
 };
-// `minObservations`: a point seen in fewer views is not a defect point unless at least two views saw it and every
-// one of them detected it with one class (paper 000 has no such floor: 1; with two views, one detection already
-// makes v_d = 0.5 = tau1, and a single view agrees with nothing).
+// `minObservations`: a point seen in fewer views is not a defect point (paper 000 has no such floor: 1; with
+// two views, one detection already makes v_d = 0.5 = tau1).
 Labels twoStage(std::span<const PointVotes> votes, double tau1, double tau2, std::uint32_t minObservations = 1);
 
 }  // namespace dm::vote

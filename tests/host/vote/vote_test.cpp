@@ -25,23 +25,6 @@ TEST_CASE("two-stage voting: detection ratio, then a consistent class", "[vote]"
   CHECK(vote::twoStage(v, 0.4, 0.4).cls[1] == 0);
 }
 
-TEST_CASE("the views floor: under min_views, a point is a defect point only when two or more views all detect one class",
-          "[vote]") {
-  std::vector<vote::PointVotes> v(6);
-  v[0] = {2, 1, {1, 0, 0, 0, 0, 0, 0, 0, 0}};  // 1 of 2 (v_d = 0.5 = tau1): one false detection would do it
-  v[1] = {2, 2, {2, 0, 0, 0, 0, 0, 0, 0, 0}};  // both views, both crack: a crack point
-  v[2] = {2, 2, {1, 0, 0, 0, 0, 1, 0, 0, 0}};  // both views, two classes: dropped
-  v[3] = {1, 1, {0, 0, 0, 0, 0, 0, 0, 0, 1}};  // one view: nothing to agree with
-  v[4] = {3, 2, {2, 0, 0, 0, 0, 0, 0, 0, 0}};  // at the floor: the ratios as always (2 of 3)
-  v[5] = {3, 2, {1, 1, 0, 0, 0, 0, 0, 0, 0}};  // at the floor, classes 1 of 3 each: inconsistently classified
-  const auto l = vote::twoStage(v, 0.5, 0.5, 3);
-  CHECK(l.cls == std::vector<int>{-1, 0, -1, -1, 0, -1});
-  CHECK(l.vc[1] == 1.0f);
-  CHECK(l.vd[1] == 1.0f);
-  // Without a floor (paper 000) the 1-of-2 and the single view pass.
-  CHECK(vote::twoStage(v, 0.5, 0.5, 1).cls == std::vector<int>{0, 0, 0, 8, 0, -1});
-}
-
 TEST_CASE("occlusion: a wall point hidden by the pilaster gets no votes from the views it is hidden in",
           "[vote][synth]") {
   const test::CiWorld ci = test::ciWorld(5);
