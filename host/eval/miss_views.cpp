@@ -7,6 +7,9 @@ namespace dm::eval {
 
 namespace fs = std::filesystem;
 
+// The label maps' values that are no mask, as detect::labelMapInstances reads them.
+constexpr std::uint8_t kBackground = 0, kIgnore = 255;
+
 std::map<int, MissViews> missViews(const fs::path& sceneDir, const std::vector<int>& ids, const std::vector<int>& cls,
                                    double minCover) {
   std::map<int, MissViews> out;
@@ -35,7 +38,7 @@ std::map<int, MissViews> missViews(const fs::path& sceneDir, const std::vector<i
         if (t[x] == 0 || t[x] >= slot.size() || slot[t[x]] < 0) continue;
         const int k = slot[t[x]];
         ++pixels[k];
-        if (m[x] == 0) continue;
+        if (m[x] == kBackground || m[x] == kIgnore) continue;
         ++covered[k];
         ownClass[k] += m[x] == cls[k] + 1;
       }

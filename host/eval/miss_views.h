@@ -1,6 +1,6 @@
 // Why a defect was missed, from the scene's images: in how many frames the ground truth's instance image
 // (gt_masks/NNNNNN.png, defect id + 1) holds it, in how many the detector's label map beside it (masks/NNNNNN.png,
-// class + 1) covers at least `minCover` of its pixels, and in how many of those with the defect's own class. A
+// class + 1, 0 background, 255 ignore) covers at least `minCover` of its pixels, and in how many of those with the defect's own class. A
 // defect detected in views enough to pass the simulator's defect-level proxy can still be lost by the point vote:
 // seen in too few views for it (the vote's min_views), or detected with classes that disagree.
 #pragma once

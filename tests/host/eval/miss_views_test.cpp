@@ -30,6 +30,7 @@ TEST_CASE("eval counts the frames that hold a missed defect and those whose mask
   frame("000002.png", false, 0, 0, true, 1);  // 7: covered, its class
   frame("000003.png", true, 10, 1, true, 3);  // 4 and 7: covered with another class
   frame("000004.png", false, 0, 0, false, 0);
+  frame("000006.png", false, 0, 0, true, 255);  // 7: held, its pixels the label map's ignore value: not covered
   // A frame whose label map is another size is skipped.
   cv::imwrite((dir / "gt_masks" / "000005.png").string(), cv::Mat(20, 30, CV_16U, cv::Scalar(5)));
   cv::imwrite((dir / "masks" / "000005.png").string(), cv::Mat(10, 15, CV_8U, cv::Scalar(3)));
@@ -39,7 +40,7 @@ TEST_CASE("eval counts the frames that hold a missed defect and those whose mask
   CHECK(v.at(4).holding == 3);
   CHECK(v.at(4).detected == 2);
   CHECK(v.at(4).withClass == 1);
-  CHECK(v.at(7).holding == 3);
+  CHECK(v.at(7).holding == 4);
   CHECK(v.at(7).detected == 2);
   CHECK(v.at(7).withClass == 1);
 
