@@ -53,6 +53,7 @@ add_library(defectmap_host STATIC
   quantify/region_refine.cpp
   quantify/grades.cpp
   quantify/views.cpp
+  quantify/area_pieces.cpp
   quantify/defect_record.cpp
   sfm/densify.cpp
   sfm/metric_scale.cpp

@@ -46,6 +46,7 @@ add_executable(defectmap_tests
   host/quantify/crack_trace_test.cpp
   host/quantify/bar_fit_test.cpp
   host/quantify/area_test.cpp
+  host/quantify/area_pieces_test.cpp
   host/quantify/region_refine_test.cpp
   host/run/pipeline_test.cpp
   host/run/resume_test.cpp

@@ -126,6 +126,24 @@ cv::Mat classComponents(const cv::Mat& mask, int cls) {
   return labels;
 }
 
+std::vector<int> mainComponents(const std::vector<const InstancePoints*>& instances, const geom::Camera& camera,
+                                const geom::Pose& pose, const cv::Mat& mask, const cv::Mat& components, double minShare) {
+  std::vector<int> out(instances.size(), 0);
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    std::map<int, std::size_t> count;
+    forEachHit(*instances[i], camera, pose, mask, [&](int u, int v, double) { ++count[components.at<int>(v, u)]; });
+    int best = 0;
+    std::size_t most = 0;
+    for (const auto& [label, c] : count)
+      if (label != 0 && c > most) {
+        best = label;
+        most = c;
+      }
+    if (best != 0 && static_cast<double>(most) >= minShare * static_cast<double>(instances[i]->points.size())) out[i] = best;
+  }
+  return out;
+}
+
 Region regionOf(const InstancePoints& inst, const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& mask,
                 double minShare, const cv::Mat* owners, int owner, int nearPx, const cv::Mat& components) {
   const cv::Mat labels = components.empty() ? classComponents(mask, inst.cls) : components;

@@ -45,6 +45,13 @@ cv::Mat ownership(const std::vector<const InstancePoints*>& instances, const geo
 // computed once per view and class, shared by every defect of the class measured there.
 cv::Mat classComponents(const cv::Mat& mask, int cls);
 
+// Per instance, the component of the class's mask (`components`: classComponents of the instances' class) that
+// holds the most of its projected points, when that is at least `minShare` of all its points (the view detected it
+// whole enough to say which region it is); 0 otherwise.
+std::vector<int> mainComponents(const std::vector<const InstancePoints*>& instances, const geom::Camera& camera,
+                                const geom::Pose& pose, const cv::Mat& mask, const cv::Mat& components,
+                                double minShare = 0.5);
+
 // The components of the class's mask that at least `minShare` of the projected points' hits fall in; with an
 // ownership map, only the pixels `owner` owns; with `nearPx` > 0, only those within nearPx of a projected point
 // (for cracks, whose points follow them closely: a crossing partner measured from another view is cut off).

@@ -13,6 +13,7 @@
 #include "defect_records.h"
 #include "measure_view.h"
 #include "progress.h"
+#include "quantify/area_pieces.h"
 #include "quantify/robust_stats.h"
 
 namespace dm::run {
@@ -143,6 +144,24 @@ std::vector<std::optional<AreaTrace>> cutAreaTraces(const FrameSet& frames, cons
   return areaTraces(frames, recon, clusters, inst, hits, wanted);
 }
 
+// The views of instances joined into `groups`: per frame, the members' hits summed, their distance weighted by hits.
+std::vector<std::vector<ViewHits>> joinHits(const std::vector<std::vector<int>>& groups,
+                                            const std::vector<std::vector<ViewHits>>& hits) {
+  std::vector<std::vector<ViewHits>> out;
+  for (const auto& g : groups) {
+    std::map<int, ViewHits> byFrame;
+    for (int k : g)
+      for (const auto& h : hits[k]) {
+        auto& v = byFrame.try_emplace(h.frame, ViewHits{h.frame, 0, 0}).first->second;
+        v.distanceMm = (v.distanceMm * v.hits + h.distanceMm * h.hits) / (v.hits + h.hits);
+        v.hits += h.hits;
+      }
+    out.emplace_back();
+    for (const auto& [f, h] : byFrame) out.back().push_back(h);
+  }
+  return out;
+}
+
 // The cracks regrouped by their traces (crack_traces.h): other cracks an instance holds split off, pieces of one
 // crack joined; `clusters`, `inst` and `hits` follow the new instances. Per instance, its trace's length.
 std::vector<std::optional<quantify::TraceLength>> regroupByTraces(const FrameSet& frames, const Reconstruction& recon,
@@ -165,23 +184,56 @@ std::vector<std::optional<quantify::TraceLength>> regroupByTraces(const FrameSet
   auto traces = traced.lengths;
   if (Joined j = joinPieces(clusters, traced); !j.groups.empty()) {
     clusters = cluster::joinInstances(clusters, cloud.cloud.points, j.groups);
-    std::vector<std::vector<ViewHits>> joinedHits;
-    for (const auto& g : j.groups) {
-      std::map<int, ViewHits> byFrame;
-      for (int k : g)
-        for (const auto& h : hits[k]) {
-          auto& v = byFrame.try_emplace(h.frame, ViewHits{h.frame, 0, 0}).first->second;
-          v.distanceMm = (v.distanceMm * v.hits + h.distanceMm * h.hits) / (v.hits + h.hits);
-          v.hits += h.hits;
-        }
-      joinedHits.emplace_back();
-      for (const auto& [f, h] : byFrame) joinedHits.back().push_back(h);
-    }
-    hits = std::move(joinedHits);
+    hits = joinHits(j.groups, hits);
     traces = std::move(j.traces);
     inst = instancePoints(clusters, cloud);
   }
   return traces;
+}
+
+// The pieces of one area defect joined (quantify/area_pieces.h): per frame where two instances of an area class are
+// each detected with most of their points, the mask component each lies in; `clusters`, `inst`, `hits` and
+// `traces` follow the new instances.
+void joinAreaPieces(const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
+                    cluster::ClusterResult& clusters, std::vector<InstancePoints>& inst,
+                    std::vector<std::vector<ViewHits>>& hits,
+                    std::vector<std::optional<quantify::TraceLength>>& traces) {
+  constexpr double kDetectedShare = 0.5;  // of an instance's points on one component of its class's mask
+  std::map<int, std::map<int, std::vector<int>>> byFrame;  // frame -> class -> the instances detected there
+  for (std::size_t i = 0; i < inst.size(); ++i) {
+    if (isLineClass(inst[i].cls)) continue;
+    for (const auto& h : hits[i])
+      if (h.hits >= kDetectedShare * static_cast<double>(inst[i].points.size()))
+        byFrame[h.frame][inst[i].cls].push_back(static_cast<int>(i));
+  }
+  quantify::AreaPieces pieces(inst.size());
+  for (const auto& [frame, classes] : byFrame) {
+    if (std::none_of(classes.begin(), classes.end(), [](const auto& c) { return c.second.size() > 1; })) continue;
+    const FrameProduct p = frames.load(frame, kClasses);
+    for (const auto& [cls, members] : classes) {
+      if (members.size() < 2) continue;
+      std::vector<const InstancePoints*> ptrs;
+      for (int i : members) ptrs.push_back(&inst[i]);
+      const cv::Mat labels = quantify::classComponents(p.classes, cls);
+      pieces.addView(members, quantify::mainComponents(ptrs, frames.camera, *recon.poses[frame], p.classes, labels,
+                                                       kDetectedShare));
+    }
+  }
+  const auto groups = pieces.groups();
+  if (groups.empty()) return;
+  std::vector<std::optional<quantify::TraceLength>> joinedTraces;
+  for (const auto& g : groups) {
+    joinedTraces.push_back(g.size() == 1 ? traces[g.front()] : std::nullopt);
+    if (g.size() == 1) continue;
+    std::string ids;
+    for (int k : g) ids += (ids.empty() ? "" : ", ") + std::to_string(clusters.instances[k].id);
+    spdlog::info("quantify: {} pieces {} joined (the views that detected them hold them in one mask region)",
+                 dm::kClasses[clusters.instances[g.front()].cls].name, ids);
+  }
+  clusters = cluster::joinInstances(clusters, cloud.cloud.points, groups);
+  hits = joinHits(groups, hits);
+  traces = std::move(joinedTraces);
+  inst = instancePoints(clusters, cloud);
 }
 
 // Each crack's points with its trace's line (about a point per mm, quantify::TraceLength::line) added; the other
@@ -218,7 +270,8 @@ Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Re
   q.clusters = clustered;
   auto inst = instancePoints(q.clusters, cloud);
   auto hits = viewHits(frames, recon, inst);
-  const auto traces = regroupByTraces(frames, recon, cloud, cfg.minSize.crackLengthMm, q.clusters, inst, hits);
+  auto traces = regroupByTraces(frames, recon, cloud, cfg.minSize.crackLengthMm, q.clusters, inst, hits);
+  joinAreaPieces(frames, recon, cloud, q.clusters, inst, hits, traces);
   const cluster::ClusterResult& clusters = q.clusters;
   // A crack is measured along its trace, not only where its points are: the vote keeps a point where half the
   // views that see it detected it, so a crack's points stop short of its thin ends, which its trace reaches.
