@@ -52,8 +52,9 @@ CrackTrace::CrackTrace(const TracePlane& plane, double cellMm, bool line) : plan
 }
 
 void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float> depth, std::span<const iface::vec2> rays,
-                         const geom::Camera& cam, const geom::Pose& pose) {
+                         const geom::Camera& cam, const geom::Pose& pose, const cv::Mat& defects) {
   CV_Assert(region.type() == CV_8UC1 && region.cols == cam.width && region.rows == cam.height);
+  CV_Assert(defects.empty() || (defects.type() == CV_16UC1 && defects.cols == cam.width && defects.rows == cam.height));
   const std::size_t n = static_cast<std::size_t>(cam.width) * cam.height;
   if ((!depth.empty() && depth.size() != n) || rays.size() != n)
     throw std::invalid_argument("crack trace: depth or rays not of the camera's size");
@@ -111,12 +112,27 @@ void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float
   for (int y = 0; y < v.coarseDepth.rows; ++y)
     for (int x = 0; x < v.coarseDepth.cols; ++x)
       v.coarseDepth.at<float>(y, x) = hasDepth ? depth[static_cast<std::size_t>(y * v.stride) * cam.width + x * v.stride] : 0.0f;
+  if (!defects.empty()) {
+    v.coarseDefect = cv::Mat::zeros(v.coarseDepth.size(), CV_8U);
+    for (int y = 0; y < defects.rows; ++y) {
+      const std::uint16_t* m = defects.ptr<std::uint16_t>(y);
+      uchar* c = v.coarseDefect.ptr<uchar>(y / v.stride);
+      for (int x = 0; x < defects.cols; ++x)
+        if (m[x]) c[x / v.stride] = 255;
+    }
+  }
   views_.push_back(std::move(v));
 }
 
 bool CrackTrace::seesPast(const Vector3d& world) const {
   return std::any_of(views_.begin(), views_.end(), [&](const View& v) {
-    return sees(v, world, std::max(kPastEndMarginPx, kPastEndMarginShare * std::min(v.camera.width, v.camera.height)));
+    if (!sees(v, world, std::max(kPastEndMarginPx, kPastEndMarginShare * std::min(v.camera.width, v.camera.height))))
+      return false;
+    if (v.coarseDefect.empty()) return true;
+    const auto px = v.camera.project(v.pose.apply(world));  // sees() found it inside the image
+    const int x = std::clamp(static_cast<int>(std::lround(px->x())) / v.stride, 0, v.coarseDefect.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(px->y())) / v.stride, 0, v.coarseDefect.rows - 1);
+    return v.coarseDefect.at<uchar>(y, x) == 0;
   });
 }
 

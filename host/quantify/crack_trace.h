@@ -37,7 +37,8 @@ struct TraceEnd {
   Eigen::Vector3d at = Eigen::Vector3d::Zero();       // the skeleton's end (world mm)
   Eigen::Vector3d outward = Eigen::Vector3d::Zero();  // the trace's direction there, leaving it (unit)
   double radiusMm = 0;                                // the band's half-width there (added to the length)
-  bool inSight = true;  // a view that detected the crack saw past it (CrackTrace::seesPast); false: the crack may run on
+  bool inSight = true;  // a view that detected the crack saw past it, clear of defects (CrackTrace::seesPast); false: the
+                        // crack may run on
 };
 
 struct TraceLength {
@@ -82,8 +83,9 @@ class CrackTrace {
   // aligned depth there (mm, 0 = none, row-major; empty for a view without depth); `rays`: the camera's undistorted
   // ray per pixel (NaN = none).
   // A pixel is laid where its ray meets the plane, unless its depth puts it on another surface.
+  // `defects`: the view's class bitmasks (CV_16U, the camera's size; empty: none known), for seesPast.
   void addView(int frame, const cv::Mat& region, std::span<const float> depth, std::span<const iface::vec2> rays,
-               const geom::Camera& camera, const geom::Pose& pose);
+               const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& defects = cv::Mat());
 
   // The trace measured alone, as a network of one (measureNetwork): the strokes `own` (the crack's points, world mm)
   // lie along, and those that continue them where they end at a junction (every stroke when `own` is empty or on
@@ -104,8 +106,10 @@ class CrackTrace {
   std::vector<Eigen::Vector3f> keptPoints(double tau, int step = 1) const;
   bool hasFrame(int frame) const;
   // Whether a view that added a part sees `world` (depth permitting) clear of its image border (kPastEndMarginPx, or
-  // kPastEndMarginShare of the image's shorter side): tested kPastEndMm beyond a free end, whether the crack was
-  // seen to stop there.
+  // kPastEndMarginShare of the image's shorter side) and holds no defect there (no class of its masks in the block of
+  // about a 240th of the image's width that holds it): tested kPastEndMm beyond a free end, whether the crack was seen to stop there. A view whose
+  // mask goes on past the end (more of this crack, given to a crack it meets, or another class where the detector
+  // confused the two) did not see it stop.
   bool seesPast(const Eigen::Vector3d& world) const;
   static constexpr double kPastEndMm = 10, kPastEndMarginPx = 8, kPastEndMarginShare = 0.02;
   int views() const { return static_cast<int>(views_.size()); }
@@ -119,6 +123,7 @@ class CrackTrace {
     geom::Pose pose;
     double maxRadius2 = 0;  // the lens model's monotonic radius (geom::Camera::maxRadius2, costly to find)
     cv::Mat coarseDepth;  // CV_32F, every `stride`-th pixel's depth, for the test that a cell is in sight
+    cv::Mat coarseDefect;  // CV_8U, non-zero where a stride x stride block holds a defect pixel (empty: none known)
     int stride = 1;
     std::vector<std::int64_t> cells;  // sorted keys of the cells its region covers
     bool patch = false;  // its cells are under kPatchRatio times as long as they are wide

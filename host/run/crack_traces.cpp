@@ -47,7 +47,7 @@ void layFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const F
 #pragma omp parallel for schedule(dynamic, 1)
     for (std::size_t k = 0; k < members.size(); ++k)
       if (regions[k].pixels > 0 && std::binary_search(add.begin(), add.end(), members[k]))
-        traces[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose);
+        traces[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose, p.classes);
   }
 }
 

@@ -442,6 +442,36 @@ TEST_CASE("a crack that runs out of every view has an open end: its length is a 
   CHECK(whole.ends[1].inSight);
 }
 
+TEST_CASE("a crack whose views' masks go on past its end as another defect has an open end there") {
+  // The crack's masks stop at x = 150 in every view; its left end is at x = -350. Beyond 150 the views hold either
+  // bare wall, or a band of another class along the rest of the crack (a detector that called it a lifting there):
+  // then no view saw the crack stop at 150.
+  const Polyline crack = crackLine();
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  const auto own = pointsOn(crack, -180, 100);
+  auto lay = [&](bool beyondAsOther) {
+    quantify::CrackTrace t(planeOf(own, r), 0.5);
+    for (std::size_t k = 0; k < r.views.size(); ++k) {
+      const cv::Mat mine = region(r, r.views[k], {crack}, 9, [](const Vector3d& q) { return q.x() < 150; });
+      cv::Mat classes = cv::Mat::zeros(mine.size(), CV_16U);
+      if (beyondAsOther)
+        classes.setTo(1 << 7, region(r, r.views[k], {crack}, 15, [](const Vector3d& q) { return q.x() >= 150; }));
+      classes.setTo(1, mine);
+      t.addView(static_cast<int>(k), mine, r.views[k].depth, r.rays, r.cam, r.views[k].pose, classes);
+    }
+    return t.measure(0.5, own);
+  };
+  for (bool other : {false, true}) {
+    const auto t = lay(other);
+    REQUIRE(t.ends.size() == 2);
+    for (const auto& e : t.ends) {
+      INFO((other ? "another class beyond 150: " : "bare wall beyond 150: ") << "end at x = " << e.at.x()
+                                                                             << (e.inSight ? ": seen past" : ": open"));
+      CHECK(e.inSight == (!other || e.at.x() < 0));
+    }
+  }
+}
+
 TEST_CASE("an area defect no view holds whole is covered whole by the views' regions on the wall") {
   // An elliptical spalling 600 x 190 mm (area pi a b) on the wall, each view's region its projection filled, as
   // run/area_traces lays the masks of the views that detected a defect larger than any one of them holds.
