@@ -129,6 +129,11 @@ for e in j['false_positives'] + j['misses']:
 for e in j['misses']:
     v = e['views']
     assert v['holding'] >= v['detected'] >= v['with_class'] >= 0, e
+for e in j['false_positives']:
+    assert (e['kind'] == 'distractor') == ('distractor' in e), e
+    if 'distractor' in e:
+        d = e['distractor']
+        assert d['kind'] in ('stain', 'joint', 'tie_hole') and d['frames_seen'] >= d['frames_masked'] >= 1 and 'gt' not in e, e
 W = [m for m in j['matches'] if 'mean_width_mm' in m]
 inside = sum(abs(m['mean_width_mm'][0] - m['mean_width_mm'][1]) <= m['mean_width_uncertainty_mm'] for m in W)
 assert W and abs(j['crack_width_inside_interval'] - inside / len(W)) < 1e-9, j

@@ -102,6 +102,8 @@ Scored scoreRun(const json& pred, const report::LabelledCloud& cloud, const eval
   Scored r;
   r.score = eval::scoreDetections(instances, gtClass, near);
   r.mistakes = eval::explainMistakes(instances, gtClass, r.score, eval::overlaps(instances, near));
+  if (!gt.distractors.empty())
+    eval::nameDistractors(r.mistakes, instances, [&](std::uint32_t p) { return gt.distractorAt(cloud.points[p].cast<double>(), tol); });
   return r;
 }
 
@@ -124,6 +126,11 @@ json mistakesJson(const json& pred, const eval::GroundTruth& gt, const eval::Mis
     json e = {{"id", d.at("id")}, {"class", d.value("class_name", std::string(kClassNames[d.at("class").get<int>()]))},
               {"centroid_mm", d.value("centroid_mm", json::array())}, {"points", d.value("points", 0)}, {"kind", f.kind}};
     if (f.gt >= 0) e["gt"] = f.gt, e["gt_class"] = kClassNames[gt.defects[f.gt].cls];
+    if (f.distractor >= 0) {
+      const auto& x = gt.distractors.at(f.distractor);
+      e["distractor"] = {{"id", x.id}, {"kind", x.kind}};
+      if (x.framesSeen >= 0) e["distractor"]["frames_seen"] = x.framesSeen, e["distractor"]["frames_masked"] = x.framesMasked;
+    }
     fps.push_back(e);
   }
   std::vector<int> missed, missedClass;
@@ -147,10 +154,20 @@ void printMistakes(const json& mj) {
     std::snprintf(b, sizeof b, "(%.0f, %.0f, %.0f) mm", std::round(c[0].get<double>()) + 0.0, std::round(c[1].get<double>()) + 0.0, std::round(c[2].get<double>()) + 0.0);
     return std::string(b);
   };
-  for (const auto& f : mj["false_positives"])
+  for (const auto& f : mj["false_positives"]) {
+    std::string on;
+    if (f.contains("gt")) on = " (on GT " + std::to_string(f["gt"].get<int>()) + ", " + f["gt_class"].get<std::string>() + ")";
+    if (f.contains("distractor")) {
+      const auto& x = f["distractor"];
+      on = " (" + x["kind"].get<std::string>() + " " + std::to_string(x["id"].get<int>());
+      if (x.contains("frames_seen"))
+        on += ", masked in " + std::to_string(x["frames_masked"].get<int>()) + " of the " + std::to_string(x["frames_seen"].get<int>()) +
+              " frames that see it";
+      on += ")";
+    }
     std::printf("false positive #%d %s at %s, %d points: %s%s\n", f["id"].get<int>(), f["class"].get<std::string>().c_str(),
-                where(f["centroid_mm"]).c_str(), f["points"].get<int>(), f["kind"].get<std::string>().c_str(),
-                f.contains("gt") ? (" (on GT " + std::to_string(f["gt"].get<int>()) + ", " + f["gt_class"].get<std::string>() + ")").c_str() : "");
+                where(f["centroid_mm"]).c_str(), f["points"].get<int>(), f["kind"].get<std::string>().c_str(), on.c_str());
+  }
   for (const auto& x : mj["misses"]) {
     std::string views;
     if (x.contains("views")) {

@@ -92,4 +92,23 @@ Mistakes explainMistakes(const std::vector<PredictedInstance>& predicted, const 
   return m;
 }
 
+void nameDistractors(Mistakes& m, const std::vector<PredictedInstance>& predicted,
+                     const std::function<int(std::uint32_t)>& distractorOf, double minOverlap) {
+  for (auto& fp : m.falsePositives) {
+    if (fp.kind != "false detection" && fp.kind != "speck" && fp.kind != "beside") continue;
+    const auto& pts = predicted[fp.instance].points;
+    std::map<int, int> on;
+    for (std::uint32_t p : pts)
+      if (const int d = distractorOf(p); d >= 0) ++on[d];
+    int best = -1, most = 0;
+    for (const auto& [d, n] : on)
+      if (n > most) best = d, most = n;
+    if (best >= 0 && most >= minOverlap * static_cast<double>(pts.size())) {
+      fp.kind = "distractor";
+      fp.distractor = best;
+      fp.gt = -1;
+    }
+  }
+}
+
 }  // namespace dm::eval

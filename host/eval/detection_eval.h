@@ -41,13 +41,15 @@ std::vector<std::vector<Overlap>> overlaps(const std::vector<PredictedInstance>&
 // its points on a defect of its class that another instance matched: a second piece or a duplicate), a "class
 // swap" (that much on a defect of another class), "beside" (some points on a defect of its class, too few), or,
 // on no defect at all, a "speck" (under `speckPoints` points) or a "false detection" (a stain, a joint, a tie
-// hole the detector took for a defect). A miss is "detected as another class" (an instance of another class has
+// hole the detector took for a defect; nameDistractors names those the ground truth lists, leaving the detections
+// on bare concrete). A miss is "detected as another class" (an instance of another class has
 // at least `minOverlap` of its points on it), "in pieces or beside" (instances of its class touch it, none
 // enough) or "not detected".
 struct FalsePositive {
   int instance = 0;
   std::string kind;
-  int gt = -1;  // the defect it lies on, if any
+  int gt = -1;          // the defect it lies on, if any
+  int distractor = -1;  // the distractor it lies on (nameDistractors), if any
 };
 struct Miss {
   int gt = 0;
@@ -61,5 +63,12 @@ struct Mistakes {
 Mistakes explainMistakes(const std::vector<PredictedInstance>& predicted, const std::vector<int>& gtClass,
                          const DetectionScore& score, const std::vector<std::vector<Overlap>>& overlaps,
                          double minOverlap = 0.3, int speckPoints = 30);
+
+// Where the scene's ground truth lists its distractors (synthetic scenes: stains, formwork joints, tie holes): a
+// false positive on no defect of its class ("false detection", "speck", "beside") with at least `minOverlap` of its
+// points on one distractor is a "distractor", the detector's consistent mistake on something that is there, told
+// apart from a "false detection" on bare concrete. `distractorOf(point)`: the distractor it lies on, -1 none.
+void nameDistractors(Mistakes& mistakes, const std::vector<PredictedInstance>& predicted,
+                     const std::function<int(std::uint32_t)>& distractorOf, double minOverlap = 0.3);
 
 }  // namespace dm::eval

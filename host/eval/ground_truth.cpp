@@ -1,5 +1,6 @@
 #include "ground_truth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -60,6 +61,22 @@ GroundTruth readGroundTruth(const std::filesystem::path& file) {
       synth::measure(d);
       gt.defects.push_back(std::move(d));
     }
+    if (j.contains("distractors"))
+      for (const auto& e : j.at("distractors")) {
+        Distractor d;
+        d.id = whole(e.at("id"), "distractor id");
+        d.kind = e.at("kind").get<std::string>();
+        d.surface = whole(e.at("surface"), "distractor surface");
+        d.a = Vector2d(e.at("a").at(0).get<double>(), e.at("a").at(1).get<double>());
+        d.b = Vector2d(e.at("b").at(0).get<double>(), e.at("b").at(1).get<double>());
+        d.angle = e.value("angle", 0.0);
+        if (e.contains("frames_seen")) d.framesSeen = whole(e["frames_seen"], "distractor frames_seen");
+        if (e.contains("frames_masked")) d.framesMasked = whole(e["frames_masked"], "distractor frames_masked");
+        if ((d.kind != "stain" && d.kind != "joint" && d.kind != "tie_hole") || d.id != static_cast<int>(gt.distractors.size()) ||
+            d.surface < 0 || d.surface >= static_cast<int>(gt.scene.surfaces.size()))
+          throw io::formatError(file.string(), "distractor " + std::to_string(d.id), "unknown kind, surface or inconsistent ids");
+        gt.distractors.push_back(std::move(d));
+      }
   } catch (const json::exception& e) {
     throw io::formatError(file.string(), "", std::string("unexpected content (") + e.what() + ")");
   }
@@ -83,6 +100,30 @@ std::vector<int> GroundTruth::near(const Vector3d& p, double tol) const {
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
   return out;
+}
+
+bool Distractor::contains(const Vector2d& st, double tol) const {
+  if (kind == "joint") {
+    const Vector2d ab = b - a;
+    const double t = ab.squaredNorm() > 0 ? std::clamp((st - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+    return (st - (a + t * ab)).norm() <= 2 + tol;
+  }
+  if (kind == "tie_hole") return (st - a).norm() <= 1.3 * b.x() + tol;
+  const Vector2d d = st - a;
+  const double c = std::cos(angle), s = std::sin(angle);
+  const double x = c * d.x() + s * d.y(), y = -s * d.x() + c * d.y();  // in the stain's own axes
+  const double rx = 1.26 * b.x() + tol, ry = 1.26 * b.y() + tol;  // drawn out to r^2 = 1.6 (texture.cpp)
+  return rx > 0 && ry > 0 && (x * x) / (rx * rx) + (y * y) / (ry * ry) <= 1;
+}
+
+int GroundTruth::distractorAt(const Vector3d& p, double tol) const {
+  for (const auto& d : distractors) {
+    const auto& f = scene.surfaces[d.surface];
+    const Vector3d r = p - f.origin;
+    if (std::abs(r.dot(f.normal())) > tol) continue;
+    if (d.contains(Vector2d(r.dot(f.u), r.dot(f.v)), tol)) return d.id;
+  }
+  return -1;
 }
 
 }  // namespace dm::eval

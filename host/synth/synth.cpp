@@ -125,6 +125,19 @@ json gtJson(const SynthOptions& o, const World& w, const Sensor& sensor, const s
     for (const Opening& op : f.openings) s["openings"].push_back({op.s0, op.t0, op.s1, op.t1});
     j["surfaces"].push_back(s);
   }
+  // What a detector may take for a defect (texture.h): stains (centre, radii, angle), formwork joints (the
+  // segment's ends) and tie holes (centre, radius), on their surface (mm); how many frames saw and masked each is
+  // added once the detector has run.
+  j["distractors"] = json::array();
+  for (std::size_t i = 0; i < w.texture.distractors().size(); ++i) {
+    const Distractor& d = w.texture.distractors()[i];
+    j["distractors"].push_back({{"id", i},
+                                {"kind", d.kind == Distractor::Stain ? "stain" : d.kind == Distractor::Joint ? "joint" : "tie_hole"},
+                                {"surface", d.surface},
+                                {"a", {d.a.x(), d.a.y()}},
+                                {"b", {d.b.x(), d.b.y()}},
+                                {"angle", d.angle}});
+  }
   j["defects"] = json::array();
   for (const Defect& df : w.defects) {
     const Surface& f = w.scene.surfaces[df.surface];
@@ -292,6 +305,15 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
         {"precision_with_voting", st.precisionVote},
         {"recall_with_voting", st.recallVote}};
     summaryStats = st;
+    std::vector<int> seen(world.texture.distractors().size()), masked(seen.size());
+    for (const DetectionLog& L : logs) {
+      for (int id : L.distractorsSeen) ++seen.at(id);
+      for (int id : L.distractorsFired) ++masked.at(id);
+    }
+    for (std::size_t i = 0; i < seen.size(); ++i) {
+      gt["distractors"][i]["frames_seen"] = seen[i];
+      gt["distractors"][i]["frames_masked"] = masked[i];
+    }
     writeText(tmp / "gt.json", gt.dump(1) + "\n");
     writeColmapText(tmp / "gt_sparse", sensor.rgb, poses, photometry);
     writeText(tmp / "gt_trajectory.txt", tumTrajectory(poses, 5.0));
