@@ -18,6 +18,7 @@
 #include "io/colmap_model.h"
 #include "io/format_error.h"
 #include "report/ply.h"
+#include "quantify/defect_record.h"
 #include "quantify/grades.h"
 #include "run/stage_cache.h"
 #include "core/classes.h"
@@ -194,6 +195,7 @@ struct Errors {
   };
   std::map<std::string, GradeCount> grades;  // per standard
   std::map<int, std::vector<double>> area;  // per class, relative
+  std::map<int, std::vector<double>> areaClosed;  // per class, relative, those with their outline seen (area_open_share)
   json matches = json::array();
 };
 // A matched crack's grades against the grades of its truth, under the built-in tables of the same id (a standard
@@ -252,8 +254,11 @@ Errors measurementErrors(const json& pred, const eval::GroundTruth& gt, const ev
       if (d.contains("grades")) e["grades"] = gradeChecks(d, truth, r.grades);
     } else if (m.contains("area_mm2")) {
       const double a = m["area_mm2"]["value"].get<double>();
+      const double open = d.value("area_open_share", 0.0);
       r.area[truth.cls].push_back((a - truth.area) / truth.area);
+      if (open < quantify::kAreaOpenShare) r.areaClosed[truth.cls].push_back(r.area[truth.cls].back());
       e["area_mm2"] = {a, truth.area};
+      e["area_open_share"] = open;
     }
     r.matches.push_back(e);
   }
@@ -283,7 +288,12 @@ json figures(const eval::DetectionScore& score, const Errors& err, const json& a
               {"matched_cracks", err.width.size()},
               {"alignment", alignment},
               {"matches", err.matches}};
-  for (const auto& [c, v] : err.area) out["area_mean_abs_rel_error"][std::string(kClassNames[c])] = mean(v, true);
+  for (const auto& [c, v] : err.area) {
+    out["area_mean_abs_rel_error"][std::string(kClassNames[c])] = mean(v, true);
+    const auto closed = err.areaClosed.find(c);
+    out["area_closed_mean_abs_rel_error"][std::string(kClassNames[c])] =
+        closed == err.areaClosed.end() ? json(nullptr) : json(mean(closed->second, true));
+  }
   out["grades"] = json::object();
   for (const auto& [id, g] : err.grades) out["grades"][id] = {{"graded", g.graded}, {"right", g.right}, {"borderline", g.borderline}};
   return out;
@@ -302,9 +312,14 @@ void printFigures(const eval::DetectionScore& score, const Errors& err, const js
   for (const auto& [id, g] : err.grades)
     std::printf("grades %s: %d of %d right (%d borderline, right only with the truth inside the interval)\n", id.c_str(), g.right,
                 g.graded, g.borderline);
-  for (const auto& [c, v] : err.area)
-    std::printf("%s (%zu matched): area error %.1f %% (mean |relative|)\n", std::string(kClassNames[c]).c_str(), v.size(),
-                100 * mean(v, true));
+  for (const auto& [c, v] : err.area) {
+    const auto closed = err.areaClosed.find(c);
+    const std::size_t n = closed == err.areaClosed.end() ? 0 : closed->second.size();
+    char seen[96] = "";
+    if (n < v.size()) std::snprintf(seen, sizeof seen, "; %.1f %% over the %zu with their outline seen", n ? 100 * mean(closed->second, true) : 0.0, n);
+    std::printf("%s (%zu matched): area error %.1f %% (mean |relative|%s)\n", std::string(kClassNames[c]).c_str(), v.size(),
+                100 * mean(v, true), seen);
+  }
 }
 
 }  // namespace

@@ -200,6 +200,26 @@ double CrackTrace::keptArea(double tau) const {
   return std::max(0.0, cv::countNonZero(k) - 0.5 * perimeter) * cell_ * cell_;
 }
 
+double CrackTrace::unseenOutline(double tau) const {
+  double u0 = 0, v0 = 0;
+  const cv::Mat k = kept(tau, u0, v0);
+  if (k.empty()) return 0;
+  cv::Mat ring;
+  cv::dilate(k, ring, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  ring &= ~k;
+  std::size_t all = 0, unseen = 0;
+  for (int y = 0; y < ring.rows; ++y)
+    for (int x = 0; x < ring.cols; ++x) {
+      if (!ring.at<uchar>(y, x)) continue;
+      ++all;
+      const Vector3d w = onPlane(u0 + (x + 0.5) * cell_, v0 + (y + 0.5) * cell_);
+      unseen += std::none_of(views_.begin(), views_.end(), [&](const View& v) {
+        return sees(v, w, std::max(kPastEndMarginPx, kPastEndMarginShare * std::min(v.camera.width, v.camera.height)));
+      });
+    }
+  return all ? static_cast<double>(unseen) / static_cast<double>(all) : 0;
+}
+
 void CrackTrace::exclude(std::vector<std::int64_t> keys) {
   excluded_.insert(excluded_.end(), keys.begin(), keys.end());
   std::sort(excluded_.begin(), excluded_.end());

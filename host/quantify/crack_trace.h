@@ -98,6 +98,10 @@ class CrackTrace {
   // The kept cells' area (mm²) as an area defect's extent: their count less half a cell round their outline (a cell
   // is laid where a region's pixel falls in it, so the cells' edge lies on average half a cell outside the region's).
   double keptArea(double tau) const;
+  // The share of the cells just outside the kept ones (round the outline and its holes) that no view sees clear of
+  // its image border (seesPast's margin, depth permitting): where every view that detected an area defect stops at
+  // its border, nothing says where the defect ends, and its area is a lower bound. 0 when nothing is kept.
+  double unseenOutline(double tau) const;
   // The kept cells as a raster (CV_8U, 255 kept), its cell (0, 0) at plane coordinates (u0, v0) (mm).
   cv::Mat kept(double tau, double& u0, double& v0) const;
 

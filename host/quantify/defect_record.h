@@ -48,6 +48,10 @@ struct WidthInfo {
   std::vector<std::array<double, 3>> along;  // (mm along the crack, width mm, its 95 % half-width mm) per cell
 };
 
+// An area defect whose outline no view that detected it saw past over this share or more is reported as at least
+// its area: the views' extent stops at their image borders there.
+constexpr double kAreaOpenShare = 0.05;
+
 struct DefectRecord {
   int id = 0, cls = 0;
   std::size_t points = 0;
@@ -61,6 +65,8 @@ struct DefectRecord {
   std::string lengthSource;  // cracks: "image" (a view sees it whole) or "points" (no view holds it whole)
   int openEnds = 0;          // cracks traced: free ends no view that detected it saw past (its length a lower bound)
   std::string areaSource;    // area defects: "image", or "points" (every view cuts it and its points cover more)
+  double areaOpenShare = 0;  // area defects: the share of its outline no view that detected it saw past (a lower
+                             // bound where kAreaOpenShare or more); 0 when a view holds it whole
   std::optional<WidthInfo> width;  // cracks
   std::vector<Grade> grades;
   const Value* find(const std::string& key) const {

@@ -87,6 +87,7 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
                                   {"width_along", d.width->along}};
     } else {
       e["area_source"] = d.areaSource.empty() ? json(nullptr) : json(d.areaSource);
+      e["area_open_share"] = d.areaOpenShare;
     }
     e["grades"] = json::array();
     for (const auto& g : d.grades) {

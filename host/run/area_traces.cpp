@@ -42,7 +42,7 @@ std::vector<std::optional<AreaTrace>> areaTraces(const FrameSet& frames, const R
   for (std::size_t i = 0; i < n; ++i) {
     if (!traces[i] || traces[i]->views() == 0) continue;
     const double cell = traces[i]->cellMm();
-    out[i] = AreaTrace{traces[i]->keptArea(0.5) * wanted[i]->keep, cell, traces[i]->views()};
+    out[i] = AreaTrace{traces[i]->keptArea(0.5) * wanted[i]->keep, cell, traces[i]->views(), traces[i]->unseenOutline(0.5)};
   }
   return out;
 }

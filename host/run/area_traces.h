@@ -20,6 +20,7 @@ struct AreaTrace {
   double areaMm2 = 0;  // the kept cells' area on the plane, times the share of the masks the boundaries kept
   double cellMm = 0;   // the raster's cell edge
   int views = 0;       // views that laid a part
+  double openShare = 0;  // of its outline, the share no view that laid a part saw past (CrackTrace::unseenOutline)
 };
 
 // What is wanted of one instance: `sizeMm2` a rough size (the largest area a view measured), which sets the cell (a

@@ -82,6 +82,7 @@ void traceArea(quantify::DefectRecord& r, const AreaTrace& t, bool wholeInAView)
   r.values.push_back({"area_views_mm2", a, u, "mm2"});
   const auto* now = r.find("area_mm2");
   if (wholeInAView || !now) return;
+  r.areaOpenShare = t.openShare;
   r.areaSource = "views";
   for (auto& v : r.values)
     if (v.key == "area_mm2") v.value = a, v.uncertainty = u;

@@ -499,10 +499,37 @@ TEST_CASE("an area defect no view holds whole is covered whole by the views' reg
     quantify::CrackTrace one(planeOf(pts, r), cell, false);
     one.addView(0, m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
     CHECK(one.keptCells(0.5).size() * cell * cell < 0.8 * truth);  // no view holds it whole
+    CHECK(one.unseenOutline(0.5) > 0.1);  // and alone it stops at the view's border
     trace.addView(static_cast<int>(k), m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
   }
   const double cells = trace.keptCells(0.5).size() * cell * cell, area = trace.keptArea(0.5);
-  INFO("area " << area << " (cells " << cells << ") truth " << truth);
+  INFO("area " << area << " (cells " << cells << ") truth " << truth << ", outline unseen " << trace.unseenOutline(0.5));
   CHECK(cells > truth);  // the cells' edge lies outside the outline
   CHECK(std::abs(area - truth) < 0.005 * truth);
+  CHECK(trace.unseenOutline(0.5) == 0);  // every part of the outline is inside some view, clear of its border
+}
+
+TEST_CASE("an area defect that runs out of every view has an outline no view saw past: its area a lower bound") {
+  // The same views; an ellipse 1400 x 190 mm runs beyond the first and the last view's border at both ends.
+  const double a = 700, b = 95;
+  Polyline outline;
+  for (int k = 0; k < 720; ++k) outline.emplace_back(a * std::cos(k * M_PI / 360), b * std::sin(k * M_PI / 360), 0);
+  const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
+  std::vector<Eigen::Vector3f> pts;
+  for (double x = -120; x <= 120; x += 6)
+    for (double y = -60; y <= 60; y += 6) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
+  quantify::CrackTrace trace(planeOf(pts, r), 2, false);
+  for (std::size_t k = 0; k < r.views.size(); ++k) {
+    cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
+    std::vector<cv::Point> px;
+    for (const auto& q : outline)
+      if (const auto p = r.cam.project(r.views[k].pose.apply(q))) px.emplace_back(cvRound(p->x()), cvRound(p->y()));
+    cv::fillPoly(m, std::vector<std::vector<cv::Point>>{px}, 255);
+    trace.addView(static_cast<int>(k), m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
+  }
+  const double unseen = trace.unseenOutline(0.5);
+  INFO("outline unseen " << unseen << ", area " << trace.keptArea(0.5) << " of " << M_PI * a * b);
+  CHECK(trace.keptArea(0.5) < 0.9 * M_PI * a * b);
+  CHECK(unseen > 0.05);
+  CHECK(unseen < 0.5);  // its long sides are seen
 }
