@@ -141,8 +141,9 @@ struct Cut {
   bool hasCore = false, failed = false, pressing = false;
 };
 
-// One GrabCut of the mask with a band of `b` working pixels.
-Cut cutWithBand(const cv::Mat& img, const cv::Mat& m, int b, int iterations) {
+// One GrabCut of the mask with a band of `b` working pixels. `fromCore`: the mask's margin (inside it, outside its
+// core) starts as probably background, so the defect's colour model is fitted to the core alone.
+Cut cutWithBand(const cv::Mat& img, const cv::Mat& m, int b, int iterations, bool fromCore) {
   Cut c;
   cv::Mat outer;
   cv::dilate(m, outer, disc(b));
@@ -150,7 +151,7 @@ Cut cutWithBand(const cv::Mat& img, const cv::Mat& m, int b, int iterations) {
   c.hasCore = cv::countNonZero(c.core) > 0;
   cv::Mat gc(img.size(), CV_8U, cv::Scalar(cv::GC_BGD));
   gc.setTo(cv::GC_PR_BGD, outer);
-  gc.setTo(cv::GC_PR_FGD, m);
+  if (!(fromCore && c.hasCore)) gc.setTo(cv::GC_PR_FGD, m);
   if (c.hasCore) gc.setTo(cv::GC_FGD, c.core);
   if (cv::countNonZero(gc == cv::GC_BGD) < 16) return c.failed = true, c;
   cv::Mat bgModel, fgModel;
@@ -192,32 +193,53 @@ RefinedRegion refineRegion(const cv::Mat& bgr, const cv::Mat& region, const cv::
     m = region(win);
   }
   m = m > 0;
-  // The band widened (doubled, at most bandWidenings times) while the cut presses on the core or the outer limit.
-  Cut cut;
-  for (int k = 0, band = band0; k <= o.bandWidenings; ++k, band *= 2) {
-    cut = cutWithBand(img, m, std::max(1, static_cast<int>(std::lround(band * s))), o.iterations);
-    if (cut.failed) return out.reason = "cut failed", out;
-    if (!cut.pressing) break;
-  }
-  // The cut's components joined to the mask: a look-alike patch beyond the band is not this defect.
-  const cv::Mat fg = componentsTouching(cut.fg, m);
-  // The cut must stand on a difference the image shows: its inside against the band just outside it.
-  cv::Mat ring;
-  cv::dilate(fg, ring, disc(std::max(1, static_cast<int>(std::lround(band0 * s)))));
-  ring &= ~fg;
-  if (separation(img, fg, ring) < o.minSeparation) return out.reason = "no contrast", out;
-  cv::Mat full;
-  if (s < 1) {
-    cv::resize(fg, full, win.size(), 0, 0, cv::INTER_LINEAR);
-    full = full >= 128;
-  } else {
-    full = fg.clone();
-  }
   const cv::Mat maskWin = region(win) > 0;
-  snapBoundary(bgr(win), full, maskWin, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
+  const int k = std::max(2, band0 / 2);
+  // One cut, its colour models seeded from the whole mask or from its core alone, at full scale with its boundary
+  // snapped; empty with `reason` when it stands on nothing.
+  auto attempt = [&](bool fromCore, std::string& reason, bool& hasCore) -> cv::Mat {
+    // The band widened (doubled, at most bandWidenings times) while the cut presses on the core or the outer limit.
+    Cut cut;
+    for (int w = 0, band = band0; w <= o.bandWidenings; ++w, band *= 2) {
+      cut = cutWithBand(img, m, std::max(1, static_cast<int>(std::lround(band * s))), o.iterations, fromCore);
+      if (cut.failed) return reason = "cut failed", cv::Mat();
+      if (!cut.pressing) break;
+    }
+    hasCore = cut.hasCore;
+    // The cut's components joined to the mask: a look-alike patch beyond the band is not this defect.
+    const cv::Mat fg = componentsTouching(cut.fg, m);
+    // The cut must stand on a difference the image shows: its inside against the band just outside it.
+    cv::Mat ring;
+    cv::dilate(fg, ring, disc(std::max(1, static_cast<int>(std::lround(band0 * s)))));
+    ring &= ~fg;
+    if (separation(img, fg, ring) < o.minSeparation) return reason = "no contrast", cv::Mat();
+    cv::Mat full;
+    if (s < 1) {
+      cv::resize(fg, full, win.size(), 0, 0, cv::INTER_LINEAR);
+      full = full >= 128;
+    } else {
+      full = fg.clone();
+    }
+    snapBoundary(bgr(win), full, maskWin, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
+    return full;
+  };
+  // Seeded from the whole mask, GrabCut keeps a mask a few pixels too wide where the margin's colour gets a
+  // component of the defect's model; seeded from the core, it can trim a mask too narrow. Where the first stands
+  // on a difference the image shows, the second is cut too, and the outline that separates the image better is
+  // the one kept.
+  std::string reason;
+  bool hasCore = false;
+  cv::Mat full = attempt(false, reason, hasCore);
+  if (full.empty()) return out.reason = reason, out;
+  if (hasCore) {
+    std::string coreReason;
+    bool coreHasCore = false;
+    const cv::Mat fromCore = attempt(true, coreReason, coreHasCore);
+    if (coreHasCore && !fromCore.empty() && edgeSeparation(bgr(win), fromCore, k) > edgeSeparation(bgr(win), full, k))
+      full = fromCore;
+  }
   // The mask stands where its own outline already sits on the edge the image shows as well as the cut's does (an
   // exact mask is not moved by a pixel's doubt).
-  const int k = std::max(2, band0 / 2);
   if (edgeSeparation(bgr(win), full, k) < o.preferCut * edgeSeparation(bgr(win), maskWin, k))
     return out.refinedPixels = cv::countNonZero(full), out.confirmed = true, out.reason = "mask on the edge", out;
   out.refinedPixels = cv::countNonZero(full);

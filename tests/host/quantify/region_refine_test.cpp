@@ -115,6 +115,39 @@ TEST_CASE("a region refined from the image: dilated, eroded and jittered masks c
   }
 }
 
+TEST_CASE("a small two-tone defect in a mask a few pixels too wide comes to its area", "[quantify][area][refine]") {
+  // An exposed bar's look: a pale brown spalled patch about 140 x 70 px with a dark rust band along its lower
+  // edge, on concrete; the mask 4-6 px too wide all round (a 640 px model's outline at 1080p), 18-27 % too large.
+  // Fitted to the whole mask, the defect's colour model gets a component for the concrete in its margin and keeps
+  // it; the cut seeded from the mask's core does not.
+  cv::Mat shape = cv::Mat::zeros(360, 480, CV_8U);
+  cv::ellipse(shape, {240, 180}, {70, 36}, 8, 0, 360, 255, cv::FILLED);
+  const double truth = cv::countNonZero(shape);
+  cv::Mat band = cv::Mat::zeros(shape.size(), CV_8U);
+  band(cv::Rect(0, 198, 480, 162)).setTo(255);
+  band &= shape;
+  cv::Mat img = scene(shape, {105, 118, 134}, 21);
+  const cv::Mat dark = scene(band, {65, 89, 121}, 22);
+  dark.copyTo(img, band);
+  cv::GaussianBlur(img, img, cv::Size(), 0.8);
+  struct Case {
+    const char* name;
+    cv::Mat mask;
+  };
+  const Case cases[] = {{"dilated 4 px", grown(shape, 4)},
+                        {"dilated 6 px", grown(shape, 6)},
+                        {"dilated 5 px, jittered", jittered(grown(shape, 5), 1.5, 23)}};
+  for (const auto& c : cases) {
+    const double maskErr = cv::countNonZero(c.mask) / truth - 1;
+    const auto r = quantify::refineRegion(img, c.mask, cv::boundingRect(c.mask));
+    const double err = cv::countNonZero(r.mask) / truth - 1;
+    INFO("mask " << c.name << ": " << maskErr * 100 << " %, " << (r.refined ? "refined " : r.reason + " ") << err * 100 << " %");
+    CHECK(maskErr > 0.15);
+    CHECK(r.refined);
+    CHECK(std::abs(err) < 0.03);
+  }
+}
+
 TEST_CASE("an exact mask is not moved", "[quantify][area][refine]") {
   const cv::Mat shape = patchShape({480, 360});
   for (const cv::Scalar& bgr : {cv::Scalar(60, 95, 150), cv::Scalar(215, 220, 222), cv::Scalar(122, 126, 128)}) {
