@@ -5,6 +5,13 @@
 
 using namespace dm;
 
+namespace {
+std::vector<std::uint32_t> join(std::vector<std::uint32_t> a, const std::vector<std::uint32_t>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+}  // namespace
+
 TEST_CASE("eval names every false positive and every miss by kind", "[eval][mistakes]") {
   // GT: 0 crack, 1 spalling, 2 leak, 3 damage. Points are numbered so that their GT is known: 1000*g + k lies on
   // GT g (g = 0..3), 9000+ on none.
@@ -13,10 +20,6 @@ TEST_CASE("eval names every false positive and every miss by kind", "[eval][mist
     std::vector<std::uint32_t> p;
     for (int k = 0; k < n; ++k) p.push_back(static_cast<std::uint32_t>(g < 0 ? 9000 + from + k : 1000 * g + from + k));
     return p;
-  };
-  auto join = [](std::vector<std::uint32_t> a, const std::vector<std::uint32_t>& b) {
-    a.insert(a.end(), b.begin(), b.end());
-    return a;
   };
   const std::vector<eval::PredictedInstance> pred = {
       {0, onto(0, 200)},                          // 0: the crack: matched
@@ -59,10 +62,6 @@ TEST_CASE("a false positive on a stain, joint or tie hole the scene lists is a d
     std::vector<std::uint32_t> p;
     for (int k = 0; k < n; ++k) p.push_back(from + static_cast<std::uint32_t>(k));
     return p;
-  };
-  auto join = [](std::vector<std::uint32_t> a, const std::vector<std::uint32_t>& b) {
-    a.insert(a.end(), b.begin(), b.end());
-    return a;
   };
   const std::vector<eval::PredictedInstance> pred = {
       {0, run(1000, 200)},                         // 0: the crack: matched

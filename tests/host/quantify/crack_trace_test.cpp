@@ -149,6 +149,31 @@ Polyline branchOf(const Polyline& crack, double deg = 35) {
   return branch;
 }
 
+// An ellipse with semi-axes a, b about the origin on the wall, as 720 points of its outline.
+Polyline ellipse(double a, double b) {
+  Polyline outline;
+  for (int k = 0; k < 720; ++k) outline.emplace_back(a * std::cos(k * M_PI / 360), b * std::sin(k * M_PI / 360), 0);
+  return outline;
+}
+
+// The outline's projection into one view, filled: an area defect's region there.
+cv::Mat filledRegion(const Rig& r, const View& v, const Polyline& outline) {
+  cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
+  std::vector<cv::Point> px;
+  for (const auto& q : outline)
+    if (const auto p = r.cam.project(v.pose.apply(q))) px.emplace_back(cvRound(p->x()), cvRound(p->y()));
+  cv::fillPoly(m, std::vector<std::vector<cv::Point>>{px}, 255);
+  return m;
+}
+
+// The points the vote keeps of an area defect: a grid over the middle of it.
+std::vector<Eigen::Vector3f> middlePoints() {
+  std::vector<Eigen::Vector3f> pts;
+  for (double x = -120; x <= 120; x += 6)
+    for (double y = -60; y <= 60; y += 6) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
+  return pts;
+}
+
 }  // namespace
 
 TEST_CASE("a crack no view holds whole is traced whole from its pieces, at its length on the wall") {
@@ -476,8 +501,7 @@ TEST_CASE("an area defect no view holds whole is covered whole by the views' reg
   // An elliptical spalling 600 x 190 mm (area pi a b) on the wall, each view's region its projection filled, as
   // run/area_traces lays the masks of the views that detected a defect larger than any one of them holds.
   const double a = 300, b = 95, truth = M_PI * a * b;
-  Polyline outline;
-  for (int k = 0; k < 720; ++k) outline.emplace_back(a * std::cos(k * M_PI / 360), b * std::sin(k * M_PI / 360), 0);
+  const Polyline outline = ellipse(a, b);
   const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
   for (const auto& q : outline) {  // the views together see all of it
     bool any = false;
@@ -485,17 +509,11 @@ TEST_CASE("an area defect no view holds whole is covered whole by the views' reg
       if (const auto p = r.cam.project(v.pose.apply(q)); p && r.cam.inside(*p)) any = true;
     REQUIRE(any);
   }
-  std::vector<Eigen::Vector3f> pts;  // the points the vote kept: the middle of it
-  for (double x = -120; x <= 120; x += 6)
-    for (double y = -60; y <= 60; y += 6) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
+  const auto pts = middlePoints();
   const double cell = 2;
   quantify::CrackTrace trace(planeOf(pts, r), cell, false);
   for (std::size_t k = 0; k < r.views.size(); ++k) {
-    cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
-    std::vector<cv::Point> px;
-    for (const auto& q : outline)
-      if (const auto p = r.cam.project(r.views[k].pose.apply(q))) px.emplace_back(cvRound(p->x()), cvRound(p->y()));
-    cv::fillPoly(m, std::vector<std::vector<cv::Point>>{px}, 255);
+    const cv::Mat m = filledRegion(r, r.views[k], outline);
     quantify::CrackTrace one(planeOf(pts, r), cell, false);
     one.addView(0, m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
     CHECK(one.keptCells(0.5).size() * cell * cell < 0.8 * truth);  // no view holds it whole
@@ -512,21 +530,11 @@ TEST_CASE("an area defect no view holds whole is covered whole by the views' reg
 TEST_CASE("an area defect that runs out of every view has an outline no view saw past: its area a lower bound") {
   // The same views; an ellipse 1400 x 190 mm runs beyond the first and the last view's border at both ends.
   const double a = 700, b = 95;
-  Polyline outline;
-  for (int k = 0; k < 720; ++k) outline.emplace_back(a * std::cos(k * M_PI / 360), b * std::sin(k * M_PI / 360), 0);
+  const Polyline outline = ellipse(a, b);
   const Rig r = rig({-260, -90, 90, 260}, {0, 15, -15, 5});
-  std::vector<Eigen::Vector3f> pts;
-  for (double x = -120; x <= 120; x += 6)
-    for (double y = -60; y <= 60; y += 6) pts.emplace_back(static_cast<float>(x), static_cast<float>(y), 0.0f);
-  quantify::CrackTrace trace(planeOf(pts, r), 2, false);
-  for (std::size_t k = 0; k < r.views.size(); ++k) {
-    cv::Mat m = cv::Mat::zeros(r.cam.height, r.cam.width, CV_8U);
-    std::vector<cv::Point> px;
-    for (const auto& q : outline)
-      if (const auto p = r.cam.project(r.views[k].pose.apply(q))) px.emplace_back(cvRound(p->x()), cvRound(p->y()));
-    cv::fillPoly(m, std::vector<std::vector<cv::Point>>{px}, 255);
-    trace.addView(static_cast<int>(k), m, r.views[k].depth, r.rays, r.cam, r.views[k].pose);
-  }
+  quantify::CrackTrace trace(planeOf(middlePoints(), r), 2, false);
+  for (std::size_t k = 0; k < r.views.size(); ++k)
+    trace.addView(static_cast<int>(k), filledRegion(r, r.views[k], outline), r.views[k].depth, r.rays, r.cam, r.views[k].pose);
   const double unseen = trace.unseenOutline(0.5);
   INFO("outline unseen " << unseen << ", area " << trace.keptArea(0.5) << " of " << M_PI * a * b);
   CHECK(trace.keptArea(0.5) < 0.9 * M_PI * a * b);
