@@ -129,6 +129,8 @@ for e in j['false_positives'] + j['misses']:
 for e in j['misses']:
     v = e['views']
     assert v['holding'] >= v['detected'] >= v['with_class'] >= 0, e
+P = j['simulator_proxy']
+assert 0 < P['recall_with_voting'] <= 1 and abs(P['recall_share'] - j['recall'] / P['recall_with_voting']) < 1e-9, P
 for e in j['false_positives']:
     assert (e['kind'] == 'distractor') == ('distractor' in e), e
     if 'distractor' in e:

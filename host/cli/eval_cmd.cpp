@@ -344,10 +344,18 @@ Handler addEval(CLI::App& app) {
     const json mistakes = mistakesJson(pred, gt, scored.mistakes, fs::path(*gtPath).parent_path());
     if (*asJson) {
       json out = figures(scored.score, err, alignment);
+      if (gt.proxy)
+        out["simulator_proxy"] = {{"recall_with_voting", gt.proxy->recallWithVoting},
+                                  {"precision_with_voting", gt.proxy->precisionWithVoting},
+                                  {"recall_share", gt.proxy->recallWithVoting > 0 ? json(scored.score.recall() / gt.proxy->recallWithVoting) : json(nullptr)}};
       out.update(mistakes);
       std::printf("%s\n", out.dump(1).c_str());
     } else {
       printFigures(scored.score, err, alignment);
+      if (gt.proxy && gt.proxy->recallWithVoting > 0)
+        std::printf("the simulator's defect-level proxy with voting: recall %.3f, precision %.3f (random false positives left out); "
+                    "this run's recall is %.0f %% of it\n",
+                    gt.proxy->recallWithVoting, gt.proxy->precisionWithVoting, 100 * scored.score.recall() / gt.proxy->recallWithVoting);
       printMistakes(mistakes);
     }
     return 0;

@@ -61,6 +61,13 @@ GroundTruth readGroundTruth(const std::filesystem::path& file) {
       synth::measure(d);
       gt.defects.push_back(std::move(d));
     }
+    if (j.contains("detector_stats")) {
+      const json& st = j["detector_stats"];
+      const double r = st.at("recall_with_voting").get<double>(), pr = st.at("precision_with_voting").get<double>();
+      if (!(r >= 0 && r <= 1 && pr >= 0 && pr <= 1))
+        throw io::formatError(file.string(), "detector_stats", "recall_with_voting and precision_with_voting must be in [0, 1]");
+      gt.proxy = DetectorProxy{r, pr};
+    }
     if (j.contains("distractors"))
       for (const auto& e : j.at("distractors")) {
         Distractor d;

@@ -2,6 +2,7 @@
 #pragma once
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,10 +27,18 @@ struct Distractor {
   bool contains(const Eigen::Vector2d& st, double toleranceMm) const;
 };
 
+// The simulator's defect-level proxy of what voting can reach with its detector (gt.json "detector_stats": a
+// defect kept where half the frames that see a quarter of it detect it, whatever the class; random false
+// positives left out of its precision).
+struct DetectorProxy {
+  double recallWithVoting = 0, precisionWithVoting = 0;
+};
+
 struct GroundTruth {
   synth::Scene scene;
   std::vector<synth::Defect> defects;
   std::vector<Distractor> distractors;
+  std::optional<DetectorProxy> proxy;  // absent when the file has no detector_stats
   // The distractor a world point (mm) lies on, within `toleranceMm` (and of its surface plane); -1 none.
   int distractorAt(const Eigen::Vector3d& p, double toleranceMm) const;
   std::unique_ptr<synth::DefectIndex> index;
