@@ -34,6 +34,7 @@ struct MeasuredView {
   // Where the region's boundary came from: "image" (refined, region_refine.h) or "mask" (as the detector drew
   // it; `boundaryNote` says why when a refinement was tried); maskPixels: the mask's pixels before refining.
   std::string boundary = "mask", boundaryNote;
+  bool boundaryChecked = false;  // the image checked it: refined, or the mask found on the image's edge
   int maskPixels = 0;
   // For the report's drawing: the crack's skeleton is not kept; the region outline is redrawn from the mask.
 };

@@ -125,6 +125,10 @@ std::vector<quantify::MeasuredView> wholeViews(int cls, const std::vector<quanti
   // Two thirds: views' areas of one defect scatter by a few per cent, and a cut view whose boundary stayed the mask's
   // is larger than the defect by the mask's margin; a view holding a piece holds far less.
   std::erase_if(whole, [&](const quantify::MeasuredView& v) { return area(v) < 2.0 / 3.0 * cut; });
+  // Where the image checked some views' boundaries (refined, or the mask found on the image's edge), those: a view
+  // where it could not (no contrast there, an implausible cut) carries the mask's margin, a few pixels all round.
+  auto checked = [](const quantify::MeasuredView& v) { return v.boundaryChecked; };
+  if (std::any_of(whole.begin(), whole.end(), checked)) std::erase_if(whole, [&](const auto& v) { return !checked(v); });
   return whole;
 }
 

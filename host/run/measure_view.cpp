@@ -133,6 +133,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
     } else {
       mv.boundaryNote = r.reason;
     }
+    mv.boundaryChecked = r.refined || r.confirmed;
     auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
     // A mask the image could not check (it does not show the defect apart, or the cut was implausible) is good
     // to about the band a model's outline errs by: that much all round its outline goes into its uncertainty.
