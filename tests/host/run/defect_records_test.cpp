@@ -1,5 +1,6 @@
 // A defect's record from its views and points (defect_records.h): the median over views with their disagreement
-// in its uncertainty, and an area defect's area from its points when every view cuts it.
+// in its uncertainty, an area defect's area from its points when every view cuts it, and from the views whose boundary
+// the image checked where any did.
 #include "run/defect_records.h"
 
 #include <catch2/catch_approx.hpp>
@@ -87,4 +88,23 @@ TEST_CASE("an area every view cuts is measured on its points", "[run][quantify]"
   const auto covered = record(p, {areaView(0, 121000, 2000, true), areaView(1, 119500, 2000, true)});
   CHECK(covered.areaSource == "image");
   CHECK(covered.find("area_mm2")->value == Approx(120250));
+}
+
+TEST_CASE("an area's views whose boundary the image checked stand for it, where any did", "[run][quantify]") {
+  const Patch p = patch();
+  auto checkedView = [](int frame, double area, double u, bool checked) {
+    auto v = areaView(frame, area, u, false);
+    v.boundaryChecked = checked;
+    v.boundary = checked ? "image" : "mask";
+    return v;
+  };
+  // Two views kept the mask as drawn (no contrast there: 13 % too large), one refined it from the image.
+  const auto r = record(p, {checkedView(0, 135600, 16000, false), checkedView(1, 135000, 16000, false),
+                            checkedView(2, 119000, 1500, true)});
+  CHECK(r.areaSource == "image");
+  CHECK(r.find("area_mm2")->value == 119000);
+  // None checked: the median of them all, as before.
+  const auto none = record(p, {checkedView(0, 135600, 16000, false), checkedView(1, 135000, 16000, false),
+                               checkedView(2, 119000, 16000, false)});
+  CHECK(none.find("area_mm2")->value == 135000);
 }
