@@ -21,6 +21,20 @@ struct UnionFind {
     b = find(b);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   }
+  // Every element in its set: each set ascending, the sets in the order of their smallest member.
+  std::vector<std::vector<int>> groups() {
+    std::vector<int> slot(parent.size(), -1);
+    std::vector<std::vector<int>> out;
+    for (int i = 0; i < static_cast<int>(parent.size()); ++i) {
+      int& s = slot[find(i)];
+      if (s < 0) {
+        s = static_cast<int>(out.size());
+        out.emplace_back();
+      }
+      out[s].push_back(i);
+    }
+    return out;
+  }
 };
 
 inline bool lexLess(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {

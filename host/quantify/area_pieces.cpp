@@ -25,15 +25,7 @@ std::vector<std::vector<int>> AreaPieces::groups(int minTogether) const {
       uf.unite(key.first, key.second);
       any = true;
     }
-  std::vector<std::vector<int>> out;
-  if (!any) return out;
-  std::map<int, int> groupOf;
-  for (int i = 0; i < static_cast<int>(n_); ++i) {
-    const auto [it, fresh] = groupOf.try_emplace(uf.find(i), static_cast<int>(out.size()));
-    if (fresh) out.emplace_back();
-    out[it->second].push_back(i);
-  }
-  return out;
+  return any ? uf.groups() : std::vector<std::vector<int>>{};
 }
 
 }  // namespace dm::quantify

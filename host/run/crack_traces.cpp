@@ -285,12 +285,7 @@ Joined joinPieces(const cluster::ClusterResult& clusters, const CrackTraces& tra
       }
   Joined j;
   if (!any) return j;
-  std::map<int, int> groupOf;
-  for (int a = 0; a < n; ++a) {
-    const auto [it, fresh] = groupOf.try_emplace(uf.find(a), static_cast<int>(j.groups.size()));
-    if (fresh) j.groups.emplace_back();
-    j.groups[it->second].push_back(a);
-  }
+  j.groups = uf.groups();
   for (const auto& g : j.groups) {
     // Pieces given no stroke of their own (their points lie along another's) add nothing to the length.
     std::vector<const quantify::TraceLength*> pieces;
