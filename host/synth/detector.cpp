@@ -270,8 +270,9 @@ std::vector<Detection> simulateDetections(const World& w, const geom::Camera& ca
 }
 
 DetectorStats detectorStats(int groundTruth, const std::vector<DetectionLog>& logs, double tau) {
-  std::map<int, std::pair<int, int>> truth, distractor;  // id -> (views observing, views detecting)
   DetectorStats s;
+  std::map<int, std::pair<int, int>> truth;  // id -> (views observing, views detecting)
+  auto& distractor = s.distractorFrames;
   s.groundTruth = groundTruth;
   for (const auto& L : logs) {
     for (int id : L.observed) ++truth[id].first;

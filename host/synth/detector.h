@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
+#include <map>
 #include <vector>
 
 #include "geom/camera.h"
@@ -60,6 +61,7 @@ struct DetectorStats {
   int detectedAnywhere = 0, distractorClusters = 0, randomFalsePositives = 0;
   int survivingTruth = 0, survivingDistractors = 0;
   double precisionNoVote = 0, recallNoVote = 0, precisionVote = 0, recallVote = 0;
+  std::map<int, std::pair<int, int>> distractorFrames;  // distractor id -> (frames that see it, frames it was masked in)
 };
 DetectorStats detectorStats(int groundTruth, const std::vector<DetectionLog>& logs, double tau = 0.5);
 

@@ -204,6 +204,76 @@ json datasetJson(const SynthOptions& o, const Sensor& s, const Photometry& ph, i
   return j;
 }
 
+// The simulated detector's bookkeeping in gt.json: the defect-level proxy, and how many frames saw and masked
+// each distractor (gtJson lists them).
+void addDetectorStats(json& gt, const DetectorStats& st) {
+  gt["detector_stats"] = {
+      {"note", "defect-level proxy from the simulator's bookkeeping; the pipeline's eval measures the real figures"},
+      {"ground_truth", st.groundTruth},
+      {"detected_in_some_view", st.detectedAnywhere},
+      {"distractor_clusters", st.distractorClusters},
+      {"random_false_positives", st.randomFalsePositives},
+      {"precision_without_voting", st.precisionNoVote},
+      {"recall_without_voting", st.recallNoVote},
+      {"precision_with_voting", st.precisionVote},
+      {"recall_with_voting", st.recallVote}};
+  for (std::size_t i = 0; i < gt["distractors"].size(); ++i) {
+    const auto it = st.distractorFrames.find(static_cast<int>(i));
+    const auto [seen, masked] = it == st.distractorFrames.end() ? std::pair<int, int>{0, 0} : it->second;
+    gt["distractors"][i]["frames_seen"] = seen;
+    gt["distractors"][i]["frames_masked"] = masked;
+  }
+}
+
+// Every frame rendered, detected and written into `tmp` (rgb/, depth/, gt_masks/, masks/) on o.threads threads;
+// what the detector saw in each. Throws naming the first frame that failed.
+std::vector<DetectionLog> renderFrames(const SynthOptions& o, const World& world, const Sensor& sensor,
+                                       const std::vector<geom::Pose>& poses, const std::vector<double>& exposure,
+                                       const fs::path& tmp, const Progress& progress) {
+  const Photometry& photometry = world.photometry;
+  const std::vector<int> rgbParams =
+      photometry.jpegQuality > 0 ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, photometry.jpegQuality} : std::vector<int>{};
+  const RayTable rgbRays = makeRayTable(sensor.rgb, 1);
+  const RayTable depthRays = makeRayTable(sensor.depth, 2);
+  const int n = static_cast<int>(poses.size());
+  std::vector<DetectionLog> logs(poses.size());
+  std::atomic<int> next{0}, done{0};
+  std::mutex mu;
+  std::string error;
+  auto work = [&] {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        const std::uint64_t fseed = o.seed * 1000003ull + static_cast<std::uint64_t>(i);
+        const RgbFrame f = renderRgb(world, sensor, rgbRays, poses[i], exposure[i], fseed);
+        const cv::Mat depth = renderDepth(world, sensor, depthRays, poses[i], fseed ^ 0xD3D3);
+        const auto dets = simulateDetections(world, sensor.rgb, poses[i], f, o.detector, o.seed, i, &logs[i]);
+        const std::string name = frameName(i);
+        writeImage(tmp / "rgb" / rgbName(name, photometry), f.bgr, rgbParams);
+        writeImage(tmp / "depth" / (name + ".png"), depth);
+        writeImage(tmp / "gt_masks" / (name + ".png"), f.instance);
+        writeImage(tmp / "masks" / (name + ".png"), toLabelMap(dets, f.bgr.cols, f.bgr.rows));
+        writeText(tmp / "masks" / (name + ".txt"), toYoloSeg(dets, f.bgr.cols, f.bgr.rows));
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mu);
+        if (error.empty()) error = "frame " + std::to_string(i) + ": " + e.what();
+        next = n;
+      }
+      const int d = ++done;
+      if (progress) {
+        std::lock_guard lock(mu);
+        progress(d, n);
+      }
+    }
+  };
+  const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+  return logs;
+}
+
 }  // namespace
 
 SynthOptions withPresetDefaults(SynthOptions o) {
@@ -243,11 +313,7 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
   for (std::size_t i = 0; i < poses.size(); ++i)
     exposure.push_back(std::uniform_real_distribution<double>(photometry.exposureMin, photometry.exposureMax)(rng));
   const World world(std::move(scene), std::move(defects), o.seed, photometry);
-  const std::vector<int> rgbParams =
-      photometry.jpegQuality > 0 ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, photometry.jpegQuality} : std::vector<int>{};
   const Sensor sensor = makeSensor(o);
-  const RayTable rgbRays = makeRayTable(sensor.rgb, 1);
-  const RayTable depthRays = makeRayTable(sensor.depth, 2);
 
   DetectorStats summaryStats;
   const fs::path tmp = out.parent_path() / (out.filename().string() + ".partial-" + std::to_string(::getpid()));
@@ -255,65 +321,11 @@ SynthSummary generateDataset(const SynthOptions& options, const fs::path& out, c
   for (const char* d : {"rgb", "depth", "masks", "gt_masks"}) fs::create_directories(tmp / d);
   try {
     const int n = static_cast<int>(poses.size());
-    std::vector<DetectionLog> logs(poses.size());
-    std::atomic<int> next{0}, done{0};
-    std::mutex mu;
-    std::string error;
-    auto work = [&] {
-      for (int i = next++; i < n; i = next++) {
-        try {
-          const std::uint64_t fseed = o.seed * 1000003ull + static_cast<std::uint64_t>(i);
-          const RgbFrame f = renderRgb(world, sensor, rgbRays, poses[i], exposure[i], fseed);
-          const cv::Mat depth = renderDepth(world, sensor, depthRays, poses[i], fseed ^ 0xD3D3);
-          const auto dets = simulateDetections(world, sensor.rgb, poses[i], f, o.detector, o.seed, i, &logs[i]);
-          const std::string name = frameName(i);
-          writeImage(tmp / "rgb" / rgbName(name, photometry), f.bgr, rgbParams);
-          writeImage(tmp / "depth" / (name + ".png"), depth);
-          writeImage(tmp / "gt_masks" / (name + ".png"), f.instance);
-          writeImage(tmp / "masks" / (name + ".png"), toLabelMap(dets, f.bgr.cols, f.bgr.rows));
-          writeText(tmp / "masks" / (name + ".txt"), toYoloSeg(dets, f.bgr.cols, f.bgr.rows));
-        } catch (const std::exception& e) {
-          std::lock_guard lock(mu);
-          if (error.empty()) error = "frame " + std::to_string(i) + ": " + e.what();
-          next = n;
-        }
-        const int d = ++done;
-        if (progress) {
-          std::lock_guard lock(mu);
-          progress(d, n);
-        }
-      }
-    };
-    const int threads = o.threads > 0 ? o.threads : std::max(1u, std::thread::hardware_concurrency());
-    std::vector<std::thread> pool;
-    for (int t = 1; t < std::min(threads, n); ++t) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
-    if (!error.empty()) throw std::runtime_error(error);
-
+    const std::vector<DetectionLog> logs = renderFrames(o, world, sensor, poses, exposure, tmp, progress);
     writeText(tmp / "dataset.json", datasetJson(o, sensor, photometry, n).dump(2) + "\n");
     json gt = gtJson(o, world, sensor, exposure);
-    const DetectorStats st = detectorStats(static_cast<int>(world.defects.size()), logs);
-    gt["detector_stats"] = {
-        {"note", "defect-level proxy from the simulator's bookkeeping; the pipeline's eval measures the real figures"},
-        {"ground_truth", st.groundTruth},
-        {"detected_in_some_view", st.detectedAnywhere},
-        {"distractor_clusters", st.distractorClusters},
-        {"random_false_positives", st.randomFalsePositives},
-        {"precision_without_voting", st.precisionNoVote},
-        {"recall_without_voting", st.recallNoVote},
-        {"precision_with_voting", st.precisionVote},
-        {"recall_with_voting", st.recallVote}};
-    summaryStats = st;
-    std::vector<int> seen(world.texture.distractors().size()), masked(seen.size());
-    for (const DetectionLog& L : logs) {
-      for (int id : L.distractorsSeen) ++seen.at(id);
-      for (int id : L.distractorsFired) ++masked.at(id);
-    }
-    for (std::size_t i = 0; i < seen.size(); ++i) {
-      gt["distractors"][i]["frames_seen"] = seen[i];
-      gt["distractors"][i]["frames_masked"] = masked[i];
-    }
+    summaryStats = detectorStats(static_cast<int>(world.defects.size()), logs);
+    addDetectorStats(gt, summaryStats);
     writeText(tmp / "gt.json", gt.dump(1) + "\n");
     writeColmapText(tmp / "gt_sparse", sensor.rgb, poses, photometry);
     writeText(tmp / "gt_trajectory.txt", tumTrajectory(poses, 5.0));
