@@ -52,9 +52,8 @@ CrackTrace::CrackTrace(const TracePlane& plane, double cellMm, bool line) : plan
 }
 
 void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float> depth, std::span<const iface::vec2> rays,
-                         const geom::Camera& cam, const geom::Pose& pose, const cv::Mat& defects) {
+                         const geom::Camera& cam, const geom::Pose& pose, const cv::Mat& defectBlocks) {
   CV_Assert(region.type() == CV_8UC1 && region.cols == cam.width && region.rows == cam.height);
-  CV_Assert(defects.empty() || (defects.type() == CV_16UC1 && defects.cols == cam.width && defects.rows == cam.height));
   const std::size_t n = static_cast<std::size_t>(cam.width) * cam.height;
   if ((!depth.empty() && depth.size() != n) || rays.size() != n)
     throw std::invalid_argument("crack trace: depth or rays not of the camera's size");
@@ -107,21 +106,29 @@ void CrackTrace::addView(int frame, const cv::Mat& region, std::span<const float
   std::sort(v.cells.begin(), v.cells.end());
   v.patch = isPatch(raster);
   // A coarse copy of the depth, about 240 samples across, for the test that a cell is in this view's sight.
-  v.stride = std::max(1, cam.width / 240);
+  v.stride = coarseStride(cam);
   v.coarseDepth.create((cam.height + v.stride - 1) / v.stride, (cam.width + v.stride - 1) / v.stride, CV_32F);
   for (int y = 0; y < v.coarseDepth.rows; ++y)
     for (int x = 0; x < v.coarseDepth.cols; ++x)
       v.coarseDepth.at<float>(y, x) = hasDepth ? depth[static_cast<std::size_t>(y * v.stride) * cam.width + x * v.stride] : 0.0f;
-  if (!defects.empty()) {
-    v.coarseDefect = cv::Mat::zeros(v.coarseDepth.size(), CV_8U);
-    for (int y = 0; y < defects.rows; ++y) {
-      const std::uint16_t* m = defects.ptr<std::uint16_t>(y);
-      uchar* c = v.coarseDefect.ptr<uchar>(y / v.stride);
-      for (int x = 0; x < defects.cols; ++x)
-        if (m[x]) c[x / v.stride] = 255;
-    }
+  if (line_ && !defectBlocks.empty()) {
+    CV_Assert(defectBlocks.type() == CV_8UC1 && defectBlocks.size() == v.coarseDepth.size());
+    v.coarseDefect = defectBlocks;  // shared with the other traces laid from this view
   }
   views_.push_back(std::move(v));
+}
+
+cv::Mat CrackTrace::defectBlocks(const cv::Mat& classes, const geom::Camera& cam) {
+  CV_Assert(classes.type() == CV_16UC1 && classes.cols == cam.width && classes.rows == cam.height);
+  const int stride = coarseStride(cam);
+  cv::Mat blocks = cv::Mat::zeros((cam.height + stride - 1) / stride, (cam.width + stride - 1) / stride, CV_8U);
+  for (int y = 0; y < classes.rows; ++y) {
+    const std::uint16_t* m = classes.ptr<std::uint16_t>(y);
+    uchar* c = blocks.ptr<uchar>(y / stride);
+    for (int x = 0; x < classes.cols; ++x)
+      if (m[x]) c[x / stride] = 255;
+  }
+  return blocks;
 }
 
 bool CrackTrace::seesPast(const Vector3d& world) const {

@@ -9,6 +9,7 @@
 // Touching traces (a crack and its branch, a crossing) are measured together: crack_network.h.
 #pragma once
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <span>
@@ -83,9 +84,13 @@ class CrackTrace {
   // aligned depth there (mm, 0 = none, row-major; empty for a view without depth); `rays`: the camera's undistorted
   // ray per pixel (NaN = none).
   // A pixel is laid where its ray meets the plane, unless its depth puts it on another surface.
-  // `defects`: the view's class bitmasks (CV_16U, the camera's size; empty: none known), for seesPast.
+  // `defectBlocks`: where the view's masks hold any defect (defectBlocks below; empty: none known), for a crack's
+  // seesPast; an area's trace does not keep it.
   void addView(int frame, const cv::Mat& region, std::span<const float> depth, std::span<const iface::vec2> rays,
-               const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& defects = cv::Mat());
+               const geom::Camera& camera, const geom::Pose& pose, const cv::Mat& defectBlocks = cv::Mat());
+  // A view's class bitmasks (CV_16U, the camera's size) as blocks of about a 240th of its width, non-zero where a
+  // block holds a defect pixel: made once per view, shared by every crack laid from it.
+  static cv::Mat defectBlocks(const cv::Mat& classes, const geom::Camera& camera);
 
   // The trace measured alone, as a network of one (measureNetwork): the strokes `own` (the crack's points, world mm)
   // lie along, and those that continue them where they end at a junction (every stroke when `own` is empty or on
@@ -127,12 +132,13 @@ class CrackTrace {
     geom::Pose pose;
     double maxRadius2 = 0;  // the lens model's monotonic radius (geom::Camera::maxRadius2, costly to find)
     cv::Mat coarseDepth;  // CV_32F, every `stride`-th pixel's depth, for the test that a cell is in sight
-    cv::Mat coarseDefect;  // CV_8U, non-zero where a stride x stride block holds a defect pixel (empty: none known)
+    cv::Mat coarseDefect;  // defectBlocks of the view, for a crack (empty: none known)
     int stride = 1;
     std::vector<std::int64_t> cells;  // sorted keys of the cells its region covers
     bool patch = false;  // its cells are under kPatchRatio times as long as they are wide
   };
   bool sees(const View& v, const Eigen::Vector3d& world, double marginPx = 2) const;
+  static int coarseStride(const geom::Camera& cam) { return std::max(1, cam.width / 240); }
   // The world point at plane coordinates (u, v) (mm).
   Eigen::Vector3d onPlane(double u, double v) const { return plane_.origin + u * plane_.u + v * plane_.v; }
 

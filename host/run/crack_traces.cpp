@@ -38,16 +38,20 @@ void layFrame(const FrameSet& frames, int frame, const geom::Pose& pose, const F
               std::vector<std::optional<quantify::CrackTrace>>& traces) {
   std::map<int, std::vector<int>> byClass;
   for (int i : present) byClass[seeds[i].cls].push_back(i);
+  cv::Mat blocks;
   for (const auto& [cls, members] : byClass) {
     if (std::none_of(members.begin(), members.end(), [&](int i) { return std::binary_search(add.begin(), add.end(), i); }))
       continue;  // nothing of this class to lay here
     std::vector<const InstancePoints*> ptrs;
     for (int i : members) ptrs.push_back(&seeds[i]);
     const auto regions = quantify::wholeRegions(ptrs, frames.camera, pose, p.classes, quantify::classComponents(p.classes, cls));
+    // What a crack's free ends are tested against (CrackTrace::seesPast), once for the frame.
+    if (isLineClass(cls) && blocks.empty()) blocks = quantify::CrackTrace::defectBlocks(p.classes, frames.camera);
 #pragma omp parallel for schedule(dynamic, 1)
     for (std::size_t k = 0; k < members.size(); ++k)
       if (regions[k].pixels > 0 && std::binary_search(add.begin(), add.end(), members[k]))
-        traces[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose, p.classes);
+        traces[members[k]]->addView(frame, regions[k].mask, p.depth, frames.rays, frames.camera, pose,
+                                    isLineClass(cls) ? blocks : cv::Mat());
   }
 }
 

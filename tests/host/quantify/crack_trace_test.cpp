@@ -482,7 +482,8 @@ TEST_CASE("a crack whose views' masks go on past its end as another defect has a
       if (beyondAsOther)
         classes.setTo(1 << 7, region(r, r.views[k], {crack}, 15, [](const Vector3d& q) { return q.x() >= 150; }));
       classes.setTo(1, mine);
-      t.addView(static_cast<int>(k), mine, r.views[k].depth, r.rays, r.cam, r.views[k].pose, classes);
+      t.addView(static_cast<int>(k), mine, r.views[k].depth, r.rays, r.cam, r.views[k].pose,
+                quantify::CrackTrace::defectBlocks(classes, r.cam));
     }
     return t.measure(0.5, own);
   };
