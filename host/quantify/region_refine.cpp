@@ -168,6 +168,68 @@ Cut cutWithBand(const cv::Mat& img, const cv::Mat& m, int b, int iterations, boo
   return c;
 }
 
+// Where a region is refined: the region and three of the widest bands around it, clipped to the image, and that
+// window downscaled to at most maxSidePx for the colour models and the cut.
+struct Window {
+  cv::Rect rect;        // in the image
+  double scale = 1;     // the working scale (at most 1)
+  cv::Mat img, mask;    // at the working scale (mask: 255 inside)
+  cv::Mat bgr, maskFull;  // at full scale: the image's window and the region there (255 inside)
+};
+Window windowOf(const cv::Mat& bgr, const cv::Mat& region, const cv::Rect& box, int band0, const RefineOptions& o) {
+  Window w;
+  const int widest = band0 << o.bandWidenings;
+  w.rect = cv::Rect(box.x - 3 * widest, box.y - 3 * widest, box.width + 6 * widest, box.height + 6 * widest) &
+           cv::Rect(0, 0, bgr.cols, bgr.rows);
+  w.scale = std::min(1.0, static_cast<double>(o.maxSidePx) / std::max(w.rect.width, w.rect.height));
+  w.bgr = bgr(w.rect);
+  w.maskFull = region(w.rect) > 0;
+  if (w.scale < 1) {
+    cv::resize(w.bgr, w.img, cv::Size(), w.scale, w.scale, cv::INTER_AREA);
+    cv::resize(region(w.rect), w.mask, w.img.size(), 0, 0, cv::INTER_NEAREST);
+  } else {
+    w.img = w.bgr.clone();
+    w.mask = region(w.rect);
+  }
+  w.mask = w.mask > 0;
+  return w;
+}
+
+// One cut, its colour models seeded from the whole mask or from its core alone (cutWithBand), at full scale with its
+// boundary snapped; `full` empty, with `reason`, when it stands on nothing.
+struct Attempt {
+  cv::Mat full;
+  std::string reason;
+  bool hasCore = false;
+};
+Attempt cutAndSnap(const Window& w, int band0, const RefineOptions& o, bool fromCore) {
+  Attempt a;
+  const double s = w.scale;
+  // The band widened (doubled, at most bandWidenings times) while the cut presses on the core or the outer limit.
+  Cut cut;
+  for (int k = 0, band = band0; k <= o.bandWidenings; ++k, band *= 2) {
+    cut = cutWithBand(w.img, w.mask, std::max(1, static_cast<int>(std::lround(band * s))), o.iterations, fromCore);
+    if (cut.failed) return a.reason = "cut failed", a;
+    if (!cut.pressing) break;
+  }
+  a.hasCore = cut.hasCore;
+  // The cut's components joined to the mask: a look-alike patch beyond the band is not this defect.
+  const cv::Mat fg = componentsTouching(cut.fg, w.mask);
+  // The cut must stand on a difference the image shows: its inside against the band just outside it.
+  cv::Mat ring;
+  cv::dilate(fg, ring, disc(std::max(1, static_cast<int>(std::lround(band0 * s)))));
+  ring &= ~fg;
+  if (separation(w.img, fg, ring) < o.minSeparation) return a.reason = "no contrast", a;
+  if (s < 1) {
+    cv::resize(fg, a.full, w.rect.size(), 0, 0, cv::INTER_LINEAR);
+    a.full = a.full >= 128;
+  } else {
+    a.full = fg.clone();
+  }
+  snapBoundary(w.bgr, a.full, w.maskFull, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
+  return a;
+}
+
 }  // namespace
 
 RefinedRegion refineRegion(const cv::Mat& bgr, const cv::Mat& region, const cv::Rect& box, const RefineOptions& o) {
@@ -179,74 +241,29 @@ RefinedRegion refineRegion(const cv::Mat& bgr, const cv::Mat& region, const cv::
   if (out.maskPixels < 16) return out.reason = "too small", out;
   const int band0 = std::max(o.minBandPx, static_cast<int>(std::lround(o.bandFraction * bgr.cols)));
   out.bandPx = band0;
-  const int widest = band0 << o.bandWidenings;
-  // The window: the region and three of the widest bands around it, clipped to the image.
-  cv::Rect win(box.x - 3 * widest, box.y - 3 * widest, box.width + 6 * widest, box.height + 6 * widest);
-  win &= cv::Rect(0, 0, bgr.cols, bgr.rows);
-  const double s = std::min(1.0, static_cast<double>(o.maxSidePx) / std::max(win.width, win.height));
-  cv::Mat img, m;
-  if (s < 1) {
-    cv::resize(bgr(win), img, cv::Size(), s, s, cv::INTER_AREA);
-    cv::resize(region(win), m, img.size(), 0, 0, cv::INTER_NEAREST);
-  } else {
-    img = bgr(win).clone();
-    m = region(win);
-  }
-  m = m > 0;
-  const cv::Mat maskWin = region(win) > 0;
+  const Window w = windowOf(bgr, region, box, band0, o);
   const int k = std::max(2, band0 / 2);
-  // One cut, its colour models seeded from the whole mask or from its core alone, at full scale with its boundary
-  // snapped; empty with `reason` when it stands on nothing.
-  auto attempt = [&](bool fromCore, std::string& reason, bool& hasCore) -> cv::Mat {
-    // The band widened (doubled, at most bandWidenings times) while the cut presses on the core or the outer limit.
-    Cut cut;
-    for (int w = 0, band = band0; w <= o.bandWidenings; ++w, band *= 2) {
-      cut = cutWithBand(img, m, std::max(1, static_cast<int>(std::lround(band * s))), o.iterations, fromCore);
-      if (cut.failed) return reason = "cut failed", cv::Mat();
-      if (!cut.pressing) break;
-    }
-    hasCore = cut.hasCore;
-    // The cut's components joined to the mask: a look-alike patch beyond the band is not this defect.
-    const cv::Mat fg = componentsTouching(cut.fg, m);
-    // The cut must stand on a difference the image shows: its inside against the band just outside it.
-    cv::Mat ring;
-    cv::dilate(fg, ring, disc(std::max(1, static_cast<int>(std::lround(band0 * s)))));
-    ring &= ~fg;
-    if (separation(img, fg, ring) < o.minSeparation) return reason = "no contrast", cv::Mat();
-    cv::Mat full;
-    if (s < 1) {
-      cv::resize(fg, full, win.size(), 0, 0, cv::INTER_LINEAR);
-      full = full >= 128;
-    } else {
-      full = fg.clone();
-    }
-    snapBoundary(bgr(win), full, maskWin, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
-    return full;
-  };
   // Seeded from the whole mask, GrabCut keeps a mask a few pixels too wide where the margin's colour gets a
   // component of the defect's model; seeded from the core, it can trim a mask too narrow. Where the first stands
   // on a difference the image shows, the second is cut too, and the outline that separates the image better is
   // the one kept.
-  std::string reason;
-  bool hasCore = false;
-  cv::Mat full = attempt(false, reason, hasCore);
-  if (full.empty()) return out.reason = reason, out;
-  if (hasCore) {
-    std::string coreReason;
-    bool coreHasCore = false;
-    const cv::Mat fromCore = attempt(true, coreReason, coreHasCore);
-    if (coreHasCore && !fromCore.empty() && edgeSeparation(bgr(win), fromCore, k) > edgeSeparation(bgr(win), full, k))
-      full = fromCore;
+  Attempt cut = cutAndSnap(w, band0, o, false);
+  if (cut.full.empty()) return out.reason = cut.reason, out;
+  double sep = edgeSeparation(w.bgr, cut.full, k);
+  if (cut.hasCore) {
+    Attempt fromCore = cutAndSnap(w, band0, o, true);
+    if (fromCore.hasCore && !fromCore.full.empty())
+      if (const double sc = edgeSeparation(w.bgr, fromCore.full, k); sc > sep) cut = std::move(fromCore), sep = sc;
   }
+  out.refinedPixels = cv::countNonZero(cut.full);
   // The mask stands where its own outline already sits on the edge the image shows as well as the cut's does (an
   // exact mask is not moved by a pixel's doubt).
-  if (edgeSeparation(bgr(win), full, k) < o.preferCut * edgeSeparation(bgr(win), maskWin, k))
-    return out.refinedPixels = cv::countNonZero(full), out.confirmed = true, out.reason = "mask on the edge", out;
-  out.refinedPixels = cv::countNonZero(full);
+  if (sep < o.preferCut * edgeSeparation(w.bgr, w.maskFull, k))
+    return out.confirmed = true, out.reason = "mask on the edge", out;
   const double ratio = static_cast<double>(out.refinedPixels) / out.maskPixels;
   if (ratio < o.minRatio || ratio > o.maxRatio) return out.reason = "cut implausible", out;
   cv::Mat refined = cv::Mat::zeros(region.size(), CV_8U);
-  full.copyTo(refined(win));
+  cut.full.copyTo(refined(w.rect));
   out.mask = refined;
   out.refined = true;
   return out;
