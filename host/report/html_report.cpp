@@ -286,13 +286,13 @@ void defectCard(std::ostringstream& h, const quantify::DefectRecord& d, const Ht
                             fmt(d.width->reflectanceUncertainty, 2) + " (" + esc(d.width->contrastSource) + "), " +
                             std::to_string(d.width->views) + " views, " + std::to_string(d.width->profiles) + " profiles");
   } else {
-    row("area (mm&sup2;)", (d.areaOpenShare >= quantify::kAreaOpenShare ? "at least " : "") + measured(d, "area_mm2", 0) +
+    const bool open = d.areaOpenShare >= quantify::kAreaOpenShare;  // a lower bound
+    row("area (mm&sup2;)", (open ? "at least " : "") + measured(d, "area_mm2", 0) +
                                (d.areaSource == "points"  ? " (from its points: every view cuts it)"
                                 : d.areaSource == "views" ? " (fused over the views: none holds it whole)"
                                                           : "") +
-                               (d.areaOpenShare >= quantify::kAreaOpenShare
-                                    ? ", " + fmt(100 * d.areaOpenShare, 0) + " % of its outline beyond every view that detected it"
-                                    : ""));
+                               (open ? ", " + fmt(100 * d.areaOpenShare, 0) + " % of its outline beyond every view that detected it"
+                                     : ""));
     int fromImage = 0;
     for (const auto& v : d.views) fromImage += v.boundary == "image";
     if (!d.views.empty())
