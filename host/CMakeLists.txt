@@ -26,6 +26,7 @@ add_library(defectmap_host STATIC
   eval/detection_eval.cpp
   eval/ground_truth.cpp
   eval/miss_views.cpp
+  eval/width_split.cpp
   detect/masks.cpp
   detect/annotations.cpp
   detect/tiles.cpp

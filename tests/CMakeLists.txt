@@ -27,6 +27,7 @@ add_executable(defectmap_tests
   host/vote/vote_test.cpp
   host/eval/mistakes_test.cpp
   host/eval/miss_views_test.cpp
+  host/eval/width_split_test.cpp
   host/vote/region_classes_test.cpp
   host/run/defect_records_test.cpp
   host/vote/abutment_voting_test.cpp
@@ -118,7 +119,8 @@ if(CHROMIUM)
   set_tests_properties(demo_report_browser PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "report ok in chromium"
                        TIMEOUT 300)
 endif()
-# eval --json lists every false positive and every miss, each with a kind and a place.
+# eval --json lists every false positive and every miss, each with a kind and a place; each matched crack's width
+# error split into its deficit's and its contrast's, whose product is the whole.
 add_test(NAME demo_eval_mistakes COMMAND sh -c "$0 eval --gt $1/scene/gt.json --pred $1/run/defects.json --json | /usr/bin/python3 -c \"
 import json, sys
 j = json.load(sys.stdin)
@@ -144,6 +146,12 @@ G = [g for m in j['matches'] for g in m.get('grades', [])]
 assert G and sum(g['graded'] for g in j['grades'].values()) == len(G), j['grades']
 assert sum(g['right'] for g in j['grades'].values()) == sum(g['right'] for g in G), j['grades']
 assert all(g['right'] == (g['grade'] == g['truth_grade']) for g in G if not g['borderline']), G
+S = [m for m in W if 'width_split' in m]
+assert S and j['crack_width_split']['cracks'] == len(S), j['crack_width_split']
+for m in S:
+    s = m['width_split']
+    assert abs(s['deficit_ratio'] * s['contrast_ratio'] - m['mean_width_mm'][0] / m['mean_width_mm'][1]) < 1e-9, m
+    assert 0 < s['contrast_used'] <= 1 and 0 < s['contrast_truth'] <= 1 and s['contrast_source'], m
 print('mistakes listed:', len(j['false_positives']), len(j['misses']))
 \"" $<TARGET_FILE:defectmap> ${DEMO_DIR})
 set_tests_properties(demo_eval_mistakes PROPERTIES FIXTURES_REQUIRED demo PASS_REGULAR_EXPRESSION "mistakes listed")

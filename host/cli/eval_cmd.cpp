@@ -8,6 +8,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string>
+#include <vector>
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
@@ -15,6 +18,7 @@
 #include "eval/detection_eval.h"
 #include "eval/ground_truth.h"
 #include "eval/miss_views.h"
+#include "eval/width_split.h"
 #include "io/colmap_model.h"
 #include "io/format_error.h"
 #include "report/ply.h"
@@ -189,6 +193,12 @@ struct Errors {
   std::vector<double> width, length;  // mm; relative
   std::vector<double> widthSigned;    // mm
   int widthInside = 0;                // the truth inside the stated 95 % interval
+  struct Split {
+    std::string source;  // where the width's contrast came from (defects.json width_calibration)
+    eval::WidthSplit split;
+    double ratio = 0;    // estimate / truth
+  };
+  std::vector<Split> widthSplits;     // the matched cracks whose truth carries its interior reflectance
   std::vector<double> lengthClosed;   // relative, cracks with no open end (both ends seen)
   struct GradeCount {
     int graded = 0, right = 0, borderline = 0;
@@ -242,6 +252,14 @@ Errors measurementErrors(const json& pred, const eval::GroundTruth& gt, const ev
         r.widthInside += std::abs(w - truth.meanWidth) <= u;
         e["mean_width_mm"] = {w, truth.meanWidth};
         e["mean_width_uncertainty_mm"] = u;
+        if (d.contains("width_calibration") && d["width_calibration"].contains("interior_reflectance"))
+          if (const auto sp = eval::splitWidth(truth, w, d["width_calibration"]["interior_reflectance"].get<double>())) {
+            const std::string source = d["width_calibration"].value("contrast_source", "");
+            r.widthSplits.push_back({source, *sp, w / truth.meanWidth});
+            e["width_split"] = {{"contrast_source", source},        {"contrast_used", sp->contrastUsed},
+                                {"contrast_truth", sp->contrastTruth}, {"deficit_ratio", sp->deficitRatio},
+                                {"contrast_ratio", sp->contrastRatio}};
+          }
       }
       if (m.contains("length_mm")) {
         const double l = m["length_mm"]["value"].get<double>();
@@ -271,6 +289,29 @@ double mean(const std::vector<double>& v, bool absolute) {
   return v.empty() ? 0.0 : s / v.size();
 }
 
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The medians of the matched cracks' width splits (eval/width_split.h), over all of them and per contrast source.
+json splitSummary(const std::vector<Errors::Split>& splits) {
+  auto summary = [](const std::vector<const Errors::Split*>& ss) {
+    std::vector<double> r, d, c;
+    for (const auto* s : ss) r.push_back(s->ratio), d.push_back(s->split.deficitRatio), c.push_back(s->split.contrastRatio);
+    return json{{"cracks", ss.size()}, {"ratio_median", medianOf(r)}, {"deficit_ratio_median", medianOf(d)}, {"contrast_ratio_median", medianOf(c)}};
+  };
+  std::vector<const Errors::Split*> all;
+  std::map<std::string, std::vector<const Errors::Split*>> bySource;
+  for (const auto& s : splits) all.push_back(&s), bySource[s.source].push_back(&s);
+  json out = summary(all);
+  out["by_contrast_source"] = json::object();
+  for (const auto& [src, ss] : bySource) out["by_contrast_source"][src] = summary(ss);
+  return out;
+}
+
 json figures(const eval::DetectionScore& score, const Errors& err, const json& alignment) {
   json out = {{"ground_truth", score.groundTruth},
               {"predicted", score.predicted},
@@ -286,6 +327,7 @@ json figures(const eval::DetectionScore& score, const Errors& err, const json& a
               {"crack_length_closed_mean_abs_rel_error", mean(err.lengthClosed, true)},
               {"matched_cracks_closed", err.lengthClosed.size()},
               {"matched_cracks", err.width.size()},
+              {"crack_width_split", splitSummary(err.widthSplits)},
               {"alignment", alignment},
               {"matches", err.matches}};
   for (const auto& [c, v] : err.area) {
@@ -309,6 +351,17 @@ void printFigures(const eval::DetectionScore& score, const Errors& err, const js
               "(mean |relative|; %.1f %% over the %zu with both ends seen)\n",
               err.width.size(), mean(err.width, true), mean(err.widthSigned, false), err.widthInside, 100 * mean(err.length, true),
               100 * mean(err.lengthClosed, true), err.lengthClosed.size());
+  if (!err.widthSplits.empty()) {
+    const json sp = splitSummary(err.widthSplits);
+    std::printf("crack widths, estimate / truth (medians over %zu): %.3f, the deficit measured %.3f of the truth's and the "
+                "truth's contrast %.3f of the one used",
+                err.widthSplits.size(), sp["ratio_median"].get<double>(), sp["deficit_ratio_median"].get<double>(),
+                sp["contrast_ratio_median"].get<double>());
+    for (const auto& [src, v] : sp["by_contrast_source"].items())
+      std::printf("; contrast from %s (%zu): %.3f, %.3f", src.empty() ? "unknown" : src.c_str(), v["cracks"].get<std::size_t>(),
+                  v["deficit_ratio_median"].get<double>(), v["contrast_ratio_median"].get<double>());
+    std::printf("\n");
+  }
   for (const auto& [id, g] : err.grades)
     std::printf("grades %s: %d of %d right (%d borderline, right only with the truth inside the interval)\n", id.c_str(), g.right,
                 g.graded, g.borderline);

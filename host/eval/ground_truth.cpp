@@ -55,9 +55,12 @@ GroundTruth readGroundTruth(const std::filesystem::path& file) {
       d.group = e.contains("group") ? whole(e["group"], "group") : -1;
       for (const auto& p : e.at("surface_points")) d.points.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
       if (e.contains("widths_mm")) d.widths = e["widths_mm"].get<std::vector<double>>();
+      if (e.contains("interior_reflectance")) d.reflectance = e["interior_reflectance"].get<std::vector<double>>();
       if (d.id != static_cast<int>(gt.defects.size()) || d.surface < 0 || d.surface >= static_cast<int>(gt.scene.surfaces.size()) ||
-          (isLineClass(d.cls) && d.widths.size() != d.points.size()))
-        throw io::formatError(file.string(), "defect " + std::to_string(d.id), "inconsistent ids, surface or widths");
+          (isLineClass(d.cls) && d.widths.size() != d.points.size()) ||
+          (!d.reflectance.empty() && d.reflectance.size() != d.points.size()) ||
+          std::any_of(d.reflectance.begin(), d.reflectance.end(), [](double r) { return !(r >= 0 && r <= 1); }))
+        throw io::formatError(file.string(), "defect " + std::to_string(d.id), "inconsistent ids, surface, widths or interior reflectances");
       synth::measure(d);
       gt.defects.push_back(std::move(d));
     }
