@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 
 #include "core/backend.h"
@@ -18,10 +19,78 @@ iface::AreaResult integrate(Backend& backend, const iface::AreaImage& img) {
   return backend.integrate(img, q);
 }
 
+constexpr double kPlaneDeparture = 0.1;  // a mapped footprint this far off the region's plane's is not the region's
+
 double percentileOf(std::vector<double>& v, double q) {
   const std::size_t i = static_cast<std::size_t>(q * (v.size() - 1));
   std::nth_element(v.begin(), v.begin() + i, v.end());
   return v[i];
+}
+
+// The footprint of the plane n . X = h (camera frame, n unit) across the box: the pixel grid's corners
+// unprojected through the lens on cells of `cell` x `cell` pixels (the footprint changes slowly across a region),
+// each cell's quad on the plane shared by its pixels (mm² per pixel, per cell). nullopt where a corner's ray misses
+// the plane or does not unproject.
+struct PlaneFootprint {
+  int cell = 1, cw = 0, ch = 0;
+  std::vector<double> perPixel;  // per cell
+  double at(const cv::Rect& box, int x, int y) const { return perPixel[std::size_t((y - box.y) / cell) * cw + (x - box.x) / cell]; }
+};
+std::optional<PlaneFootprint> planeFootprint(const cv::Rect& box, const geom::Camera& cam, const Eigen::Vector3d& n, double h) {
+  PlaneFootprint f;
+  f.cell = std::max(1, static_cast<int>(std::ceil(std::max(box.width, box.height) / 256.0)));
+  f.cw = (box.width + f.cell - 1) / f.cell, f.ch = (box.height + f.cell - 1) / f.cell;
+  std::vector<Eigen::Vector3d> corner(std::size_t(f.cw + 1) * (f.ch + 1));
+  for (int j = 0; j <= f.ch; ++j)
+    for (int i = 0; i <= f.cw; ++i) {
+      const auto r = cam.unproject({box.x + i * f.cell - 0.5, box.y + j * f.cell - 0.5});
+      if (!r) return std::nullopt;
+      const double nr = n.dot(*r);
+      if (!(std::abs(nr) > 1e-9) || !(h / nr > 0)) return std::nullopt;
+      corner[std::size_t(j) * (f.cw + 1) + i] = *r * (h / nr);
+    }
+  f.perPixel.resize(std::size_t(f.cw) * f.ch);
+  for (int j = 0; j < f.ch; ++j)
+    for (int i = 0; i < f.cw; ++i) {
+      const auto& a = corner[std::size_t(j) * (f.cw + 1) + i];
+      const auto& b = corner[std::size_t(j) * (f.cw + 1) + i + 1];
+      const auto& c = corner[std::size_t(j + 1) * (f.cw + 1) + i];
+      const auto& d = corner[std::size_t(j + 1) * (f.cw + 1) + i + 1];
+      f.perPixel[std::size_t(j) * f.cw + i] = 0.5 * ((b - a).cross(c - a).norm() + (b - d).cross(c - d).norm()) / double(f.cell * f.cell);
+    }
+  return f;
+}
+
+// The plane through `pts` by least squares, refitted once without the points beyond three robust sigmas of it
+// (a depth edge's smear, a bolt head); its RMS over the points kept.
+struct PlaneFit {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(), mean = Eigen::Vector3d::Zero();
+  double rms = INFINITY;
+  std::size_t points = 0;
+};
+PlaneFit fitPlane(const std::vector<Eigen::Vector3d>& pts) {
+  PlaneFit f;
+  std::vector<const Eigen::Vector3d*> use;
+  for (const auto& p : pts) use.push_back(&p);
+  for (int pass = 0; pass < 2 && use.size() >= 3; ++pass) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto* p : use) mean += *p;
+    mean /= double(use.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto* p : use) cov += (*p - mean) * (*p - mean).transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    f.normal = es.eigenvectors().col(0), f.mean = mean, f.points = use.size();
+    f.rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)) / double(use.size()));
+    std::vector<double> res;
+    for (const auto* p : use) res.push_back(std::abs((*p - mean).dot(f.normal)));
+    std::vector<double> sorted = res;
+    const double mad = 1.4826 * percentileOf(sorted, 0.5);
+    std::vector<const Eigen::Vector3d*> keep;
+    for (std::size_t k = 0; k < use.size(); ++k)
+      if (res[k] <= 3 * mad + 1e-9) keep.push_back(use[k]);
+    use.swap(keep);
+  }
+  return f;
 }
 
 }  // namespace
@@ -57,6 +126,7 @@ AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom:
   a.minX += box.x, a.maxX += box.x, a.minY += box.y, a.maxY += box.y;
   // Pixels at depth edges have no footprint: they get the mean of the others.
   m.area.value = a.validCount ? a.sum * double(a.count) / a.validCount : 0;
+  m.areaFootprintMap = m.area.value;
   m.areaScaleMap.value = b.validCount ? b.sum * double(b.count) / b.validCount : 0;
 
   // Extent on the surface from the back-projected region pixels.
@@ -85,6 +155,31 @@ AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom:
     m.width.value = (percentileOf(v, 0.99) - percentileOf(v, 0.01)) / 0.98;
     m.meanDepthMm = mean.z();
     pxSize = mean.z() / std::sqrt(camera.fx * camera.fy);
+  }
+  // The region's own plane, where its depth lies on one (within three sigmas of the depth noise and half a
+  // millimetre of texture, seen at under 85 degrees): a pixel whose mapped footprint departs from that plane's by
+  // more than a tenth, or that has none, takes the plane's. The map's chords are four depth pixels long, and near
+  // a concave corner they reach onto the other face; elsewhere the map stays (its per-pixel normals' noise averages
+  // out over the region, one plane's tilt error would not).
+  if (o.planeFootprint && pts.size() >= 50) {
+    const PlaneFit pf = fitPlane(pts);
+    m.planeRmsMm = pf.rms;
+    const double sigma = o.depthSigmaBaseMm + o.depthSigmaRel * pf.mean.z();
+    const double facing = std::abs(pf.normal.dot(pf.mean.normalized()));
+    if (pf.points >= 50 && pf.rms <= 3 * sigma + 0.5 && facing > std::cos(85.0 * M_PI / 180))
+      if (const auto fp = planeFootprint(box, camera, pf.normal, pf.normal.dot(pf.mean))) {
+        double sum = 0;
+        std::uint64_t replaced = 0;
+        for (int y = box.y; y < box.y + box.height; ++y)
+          for (int x = box.x; x < box.x + box.width; ++x) {
+            if (!region.at<uchar>(y, x)) continue;
+            const double plane = fp->at(box, x, y), map = area[std::size_t(y) * camera.width + x];
+            const bool keep = std::isfinite(map) && std::abs(map - plane) <= kPlaneDeparture * plane;
+            sum += keep ? map : plane;
+            replaced += !keep;
+          }
+        if (replaced > 0) m.area.value = sum, m.footprintFromPlane = true;
+      }
   }
   m.pixelSizeMm = pxSize;
   std::vector<std::vector<cv::Point>> contours;

@@ -22,6 +22,7 @@ std::vector<Value> crackValues(const CrackMeasurement& m) {
 std::vector<Value> areaValues(const AreaMeasurement& m) {
   return {{"area_mm2", m.area.value, m.area.uncertainty, "mm2"},
           {"area_scale_map_mm2", m.areaScaleMap.value, m.areaScaleMap.uncertainty, "mm2"},
+          {"area_footprint_map_mm2", m.areaFootprintMap, m.area.uncertainty, "mm2"},
           {"length_mm", m.length.value, m.length.uncertainty, "mm"},
           {"width_mm", m.width.value, m.width.uncertainty, "mm"},
           {"pixel_size_mm", m.pixelSizeMm, 0, "mm"}};
