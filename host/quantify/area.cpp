@@ -61,36 +61,71 @@ std::optional<PlaneFootprint> planeFootprint(const cv::Rect& box, const geom::Ca
   return f;
 }
 
-// The plane through `pts` by least squares, refitted once without the points beyond three robust sigmas of it
-// (a depth edge's smear, a bolt head); its RMS over the points kept.
+// The points' mean and principal axes (eigenvectors of their scatter, smallest variance first).
+struct Principal {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+};
+Principal principal(const std::vector<const Eigen::Vector3d*>& pts) {
+  Principal p;
+  for (const auto* x : pts) p.mean += *x;
+  p.mean /= double(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto* x : pts) cov += (*x - p.mean) * (*x - p.mean).transpose();
+  p.es.compute(cov);
+  return p;
+}
+
+// The plane of points with principal axes `p`: its normal the least-variance axis, its RMS over the `n` points.
 struct PlaneFit {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(), mean = Eigen::Vector3d::Zero();
   double rms = INFINITY;
   std::size_t points = 0;
 };
-PlaneFit fitPlane(const std::vector<Eigen::Vector3d>& pts) {
-  PlaneFit f;
-  std::vector<const Eigen::Vector3d*> use;
-  for (const auto& p : pts) use.push_back(&p);
-  for (int pass = 0; pass < 2 && use.size() >= 3; ++pass) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto* p : use) mean += *p;
-    mean /= double(use.size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto* p : use) cov += (*p - mean) * (*p - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-    f.normal = es.eigenvectors().col(0), f.mean = mean, f.points = use.size();
-    f.rms = std::sqrt(std::max(0.0, es.eigenvalues()(0)) / double(use.size()));
-    std::vector<double> res;
-    for (const auto* p : use) res.push_back(std::abs((*p - mean).dot(f.normal)));
-    std::vector<double> sorted = res;
-    const double mad = 1.4826 * percentileOf(sorted, 0.5);
-    std::vector<const Eigen::Vector3d*> keep;
-    for (std::size_t k = 0; k < use.size(); ++k)
-      if (res[k] <= 3 * mad + 1e-9) keep.push_back(use[k]);
-    use.swap(keep);
-  }
+PlaneFit planeOf(const Principal& p, std::size_t n) {
+  return {p.es.eigenvectors().col(0), p.mean, std::sqrt(std::max(0.0, p.es.eigenvalues()(0)) / double(n)), n};
+}
+
+// The plane through `pts` (principal axes `all`) by least squares, refitted once without the points beyond three
+// robust sigmas of it (a depth edge's smear, a bolt head); its RMS over the points kept.
+PlaneFit fitPlane(const std::vector<const Eigen::Vector3d*>& pts, const Principal& all) {
+  PlaneFit f = planeOf(all, pts.size());
+  std::vector<double> res;
+  for (const auto* x : pts) res.push_back(std::abs((*x - f.mean).dot(f.normal)));
+  std::vector<double> sorted = res;
+  const double mad = 1.4826 * percentileOf(sorted, 0.5);
+  std::vector<const Eigen::Vector3d*> keep;
+  for (std::size_t k = 0; k < pts.size(); ++k)
+    if (res[k] <= 3 * mad + 1e-9) keep.push_back(pts[k]);
+  if (keep.size() >= 3) f = planeOf(principal(keep), keep.size());
   return f;
+}
+
+// The region's area with each pixel's mapped footprint checked against the region's own plane `pf`, where its
+// depth lies on one (within three sigmas of the depth noise and half a millimetre of texture, seen at under 85
+// degrees): a pixel whose mapped footprint departs from the plane's by more than a tenth, or that has none, takes
+// the plane's. nullopt where the depth is not one plane or the map agrees everywhere. The map's chords are four
+// depth pixels long, and near a concave corner they reach onto the other face; elsewhere the map stays (its
+// per-pixel normals' noise averages out over the region, one plane's tilt error would not).
+std::optional<double> planeCheckedArea(const cv::Mat& region, const cv::Rect& box, const geom::Camera& camera,
+                                       std::span<const float> area, const PlaneFit& pf, const AreaOptions& o) {
+  const double sigma = o.depthSigmaBaseMm + o.depthSigmaRel * pf.mean.z();
+  const double facing = std::abs(pf.normal.dot(pf.mean.normalized()));
+  if (!(pf.points >= 50 && pf.rms <= 3 * sigma + 0.5 && facing > std::cos(85.0 * M_PI / 180))) return std::nullopt;
+  const auto fp = planeFootprint(box, camera, pf.normal, pf.normal.dot(pf.mean));
+  if (!fp) return std::nullopt;
+  double sum = 0;
+  std::uint64_t replaced = 0;
+  for (int y = box.y; y < box.y + box.height; ++y)
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (!region.at<uchar>(y, x)) continue;
+      const double plane = fp->at(box, x, y), map = area[std::size_t(y) * camera.width + x];
+      const bool keep = std::isfinite(map) && std::abs(map - plane) <= kPlaneDeparture * plane;
+      sum += keep ? map : plane;
+      replaced += !keep;
+    }
+  if (replaced == 0) return std::nullopt;
+  return sum;
 }
 
 }  // namespace
@@ -140,13 +175,12 @@ AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom:
       if (r) pts.push_back(*r * depth[i]);
     }
   double pxSize = 0;
+  std::vector<const Eigen::Vector3d*> use;
+  for (const auto& p : pts) use.push_back(&p);
+  Principal axes;
   if (pts.size() >= 3) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& p : pts) mean += p;
-    mean /= pts.size();
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    axes = principal(use);
+    const auto& [mean, es] = axes;
     const Eigen::Vector3d major = es.eigenvectors().col(2), minor = es.eigenvectors().col(1);
     std::vector<double> u, v;
     for (const auto& p : pts) u.push_back((p - mean).dot(major)), v.push_back((p - mean).dot(minor));
@@ -156,30 +190,11 @@ AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom:
     m.meanDepthMm = mean.z();
     pxSize = mean.z() / std::sqrt(camera.fx * camera.fy);
   }
-  // The region's own plane, where its depth lies on one (within three sigmas of the depth noise and half a
-  // millimetre of texture, seen at under 85 degrees): a pixel whose mapped footprint departs from that plane's by
-  // more than a tenth, or that has none, takes the plane's. The map's chords are four depth pixels long, and near
-  // a concave corner they reach onto the other face; elsewhere the map stays (its per-pixel normals' noise averages
-  // out over the region, one plane's tilt error would not).
+  // The footprint map checked against the region's own plane (planeCheckedArea).
   if (o.planeFootprint && pts.size() >= 50) {
-    const PlaneFit pf = fitPlane(pts);
+    const PlaneFit pf = fitPlane(use, axes);
     m.planeRmsMm = pf.rms;
-    const double sigma = o.depthSigmaBaseMm + o.depthSigmaRel * pf.mean.z();
-    const double facing = std::abs(pf.normal.dot(pf.mean.normalized()));
-    if (pf.points >= 50 && pf.rms <= 3 * sigma + 0.5 && facing > std::cos(85.0 * M_PI / 180))
-      if (const auto fp = planeFootprint(box, camera, pf.normal, pf.normal.dot(pf.mean))) {
-        double sum = 0;
-        std::uint64_t replaced = 0;
-        for (int y = box.y; y < box.y + box.height; ++y)
-          for (int x = box.x; x < box.x + box.width; ++x) {
-            if (!region.at<uchar>(y, x)) continue;
-            const double plane = fp->at(box, x, y), map = area[std::size_t(y) * camera.width + x];
-            const bool keep = std::isfinite(map) && std::abs(map - plane) <= kPlaneDeparture * plane;
-            sum += keep ? map : plane;
-            replaced += !keep;
-          }
-        if (replaced > 0) m.area.value = sum, m.footprintFromPlane = true;
-      }
+    if (const auto checked = planeCheckedArea(region, box, camera, area, pf, o)) m.area.value = *checked, m.footprintFromPlane = true;
   }
   m.pixelSizeMm = pxSize;
   std::vector<std::vector<cv::Point>> contours;
