@@ -22,6 +22,7 @@ add_library(defectmap_host STATIC
   scale/align.cpp
   vote/cull.cpp
   vote/vote.cpp
+  vote/few_views.cpp
   vote/region_classes.cpp
   eval/detection_eval.cpp
   eval/ground_truth.cpp

@@ -25,6 +25,7 @@ add_executable(defectmap_tests
   host/scale/align_test.cpp
   kernels/project_vote_test.cpp
   host/vote/vote_test.cpp
+  host/vote/few_views_test.cpp
   host/eval/mistakes_test.cpp
   host/eval/miss_views_test.cpp
   host/eval/width_split_test.cpp

@@ -96,6 +96,7 @@ const std::vector<Option>& options() {
       {"vote", "tau1", DM_REF(vote.tau1), {0, 1, true}},
       {"vote", "tau2", DM_REF(vote.tau2), {0, 1, true}},
       {"vote", "min_views", DM_REF(vote.minViews), {1, 1000000}},
+      {"vote", "unanimous_views", DM_REF(vote.unanimousViews), {0, 1000000}},
       {"vote", "depth_tol_abs_mm", DM_REF(vote.depthTolAbs), {0, 10000}},
       {"vote", "depth_tol_rel", DM_REF(vote.depthTolRel), {0, 0.5}},
       {"vote", "frame_batch", DM_REF(frameBatch), {1, 4096}},
@@ -258,6 +259,7 @@ void RunConfig::check() const {
   const json j = toJson();
   RunConfig scratch;
   for (const auto& o : options()) apply(*o.section ? j[o.section][o.key] : j[o.key], o, "options", scratch);
+  vote.check();  // what a range alone does not say (unanimous_views 1)
   if (!device.empty() && !Backend::validSpec(device))
     throw std::invalid_argument("device '" + device + "': expected auto, gpu, lavapipe, ref or a device index");
 }

@@ -6,6 +6,7 @@
 
 #include "progress.h"
 #include "stage_cache.h"
+#include "vote/few_views.h"
 #include "vote/region_classes.h"
 
 namespace dm::run {
@@ -90,6 +91,12 @@ VoteResult voteStage(const RunContext& ctx, const DatasetInput& in, const FrameS
                                         cfg.vote.tau1, cfg.vote.tau2, cfg.vote.minViews);
     spdlog::info("vote: area classes by region: {} regions, {} points given their region's class, {} undecided points "
                  "recovered", rc.regions, rc.relabelled, rc.recovered);
+  }
+  if (cfg.vote.unanimousViews >= 2 && cfg.vote.unanimousViews < cfg.vote.minViews) {
+    const auto fv = vote::fewViewDefects(cloud.cloud.points, r.votes, r.labels, cfg.vote.unanimousViews, cfg.vote.minViews,
+                                         3.0 * cfg.densifyOptions.voxelMm);
+    spdlog::info("vote: {} points seen by {} to {} views that all detected them with one class, {} of them away from the "
+                 "vote's defect points and made defect points", fv.unanimous, cfg.vote.unanimousViews, cfg.vote.minViews - 1, fv.kept);
   }
   for (int c : r.labels.cls) r.defectPoints += c >= 0;
   spdlog::info("vote: {} of {} points are defect points", r.defectPoints, r.votes.size());

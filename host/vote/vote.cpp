@@ -18,6 +18,7 @@ void VoteOptions::check() const {
   if (!(tau1 > 0 && tau1 <= 1)) fail("tau1 must be in (0, 1]");
   if (!(tau2 > 0 && tau2 <= 1)) fail("tau2 must be in (0, 1]");
   if (minViews < 1) fail("min_views must be >= 1");
+  if (unanimousViews == 1) fail("unanimous_views must be 0 (never) or >= 2: one view cannot agree with itself");
   if (batchBytes < 1) fail("batch bytes must be > 0");
   if (!(cullCellMm >= 0) || !std::isfinite(cullCellMm)) fail("cull_cell_mm must be >= 0 (0: automatic)");
   if (taskPoints < 1) fail("task_points must be >= 1");

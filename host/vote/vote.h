@@ -33,6 +33,9 @@ struct VoteOptions {
   float depthTolRel = 0.02f;
   double tau1 = 0.5, tau2 = 0.5;
   std::uint32_t minViews = 3;  // the pipeline's floor on |J| (twoStage's minObservations)
+  // Points seen by fewer views than the floor but by at least this many are defect points where every one of
+  // them detected them with one class, away from the vote's defect points (few_views.h); 0: never.
+  std::uint32_t unanimousViews = 2;
   std::uint64_t batchBytes = 256ull << 20;  // masks (and, separately, depths) per batch at most; also capped by
                                             // the device's storage-buffer range
   double cullCellMm = 0;       // culling grid cell (mm); 0: about 1024 points per occupied cell

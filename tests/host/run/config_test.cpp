@@ -44,3 +44,11 @@ TEST_CASE("config: numbers are range-checked integers or numbers, never wrapped"
   c.frameBatch = 0;
   CHECK_THROWS_WITH(c.check(), ContainsSubstring("vote.frame_batch"));
 }
+
+TEST_CASE("config: two views at least must agree for a point too few views see", "[run][config]") {
+  run::RunConfig c;
+  c.vote.unanimousViews = 1;
+  CHECK_THROWS_WITH(c.check(), ContainsSubstring("vote.unanimous_views must be 0 (never) or >= 2"));
+  c.vote.unanimousViews = 0;
+  CHECK_NOTHROW(c.check());
+}

@@ -109,16 +109,26 @@ TEST_CASE("run: the GPU path and the reference kernels give the same defects; ru
   const json a = json::parse(test::slurp(gpuOut / "defects.json")), b = json::parse(test::slurp(refOut / "defects.json"));
   REQUIRE(a["defects"].size() == b["defects"].size());
   REQUIRE(g.defects > 3);
-  // Votes are integer counts and identical; areas are float sums, equal within the kernel's tolerance.
-  CHECK(a["defect_points"] == b["defect_points"]);
+  // The two paths agree up to rounding, not bit for bit: depth_warp's float arithmetic on the device rounds
+  // differently from the C++ (Vulkan lets a GPU's division be 2.5 ULP off), so the fused clouds differ by a few
+  // points on voxel boundaries, and a point on a mask pixel's edge can be held by a view on one path and not the
+  // other. So the defects are the same defects, of the same classes, and their points and measurements agree to
+  // within what a few such points move: counts within 0.1 % + 2 points, measurements within 0.5 % (1e-3 where
+  // the points agree exactly: then only the kernels' float sums differ).
+  const auto near = [](double p, double q, double rel) { return std::abs(p - q) <= rel * std::max(1.0, std::abs(q)); };
+  const double pa = a["defect_points"].get<double>(), pb = b["defect_points"].get<double>();
+  INFO("defect points: gpu " << pa << ", ref " << pb);
+  CHECK(std::abs(pa - pb) <= 1e-3 * pb + 2);
   for (std::size_t i = 0; i < a["defects"].size(); ++i) {
     const auto &x = a["defects"][i], &y = b["defects"][i];
     CHECK(x["class"] == y["class"]);
-    CHECK(x["points"] == y["points"]);
+    const double na = x["points"].get<double>(), nb = y["points"].get<double>();
+    INFO("defect " << i << " points: gpu " << na << ", ref " << nb);
+    CHECK(std::abs(na - nb) <= 1e-3 * nb + 2);
     for (const auto& [k, v] : x["measurements"].items()) {
       const double p = v["value"].get<double>(), q = y["measurements"][k]["value"].get<double>();
       INFO("defect " << i << " " << k << ": gpu " << p << ", ref " << q);
-      CHECK(std::abs(p - q) <= 1e-3 * std::max(1.0, std::abs(q)));
+      CHECK(near(p, q, na == nb ? 1e-3 : 5e-3));
     }
   }
   // Deterministic: a second GPU run writes the same bytes.
@@ -158,7 +168,8 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
   WARN("exact masks, 1280x720: P " << e["precision"] << " R " << e["recall"] << " F1 " << e["f1"] << ", crack width MAE "
                                    << e["crack_width_mae_mm"] << " mm, length |rel| " << e["crack_length_mean_abs_rel_error"]
                                    << ", areas " << e["area_mean_abs_rel_error"].dump());
-  CHECK(e["recall"].get<double>() >= 0.8);
+  // Every defect is found, one of them (a spalling on the footing) only two views see (vote/few_views.h).
+  CHECK(e["recall"].get<double>() >= 0.95);
   // Exact masks: the region refinement must not move them (region_refine.h keeps a mask on the image's edge).
   for (const auto& [cls, err] : e["area_mean_abs_rel_error"].items()) {
     INFO("class " << cls);
