@@ -132,6 +132,9 @@ for e in j['false_positives'] + j['misses']:
 for e in j['misses']:
     v = e['views']
     assert v['holding'] >= v['detected'] >= v['with_class'] >= 0, e
+A = j['views_agree']
+agreed_missed = sum(e['views']['with_class'] >= 2 and 2 * e['views']['with_class'] >= e['views']['holding'] for e in j['misses'])
+assert 0 <= A['kept'] <= min(A['defects'], j['true_positives']) and A['defects'] - A['kept'] == agreed_missed, A
 P = j['simulator_proxy']
 assert 0 < P['recall_with_voting'] <= 1 and abs(P['recall_share'] - j['recall'] / P['recall_with_voting']) < 1e-9, P
 for e in j['false_positives']:

@@ -138,9 +138,10 @@ json mistakesJson(const json& pred, const eval::GroundTruth& gt, const eval::Mis
     }
     fps.push_back(e);
   }
-  std::vector<int> missed, missedClass;
-  for (const auto& x : m.misses) missed.push_back(gt.defects[x.gt].id), missedClass.push_back(gt.defects[x.gt].cls);
-  const auto views = eval::missViews(sceneDir, missed, missedClass);
+  // Every GT defect's frames (not only the misses'), for what the views agree on.
+  std::vector<int> ids, idClass;
+  for (const auto& d : gt.defects) ids.push_back(d.id), idClass.push_back(d.cls);
+  const auto views = eval::missViews(sceneDir, ids, idClass);
   for (const auto& x : m.misses) {
     const Eigen::Vector3d c = gtCentre(gt, x.gt);
     json e = {{"gt", x.gt}, {"class", kClassNames[gt.defects[x.gt].cls]}, {"centroid_mm", {c.x(), c.y(), c.z()}}, {"kind", x.kind}};
@@ -149,7 +150,20 @@ json mistakesJson(const json& pred, const eval::GroundTruth& gt, const eval::Mis
     if (x.instance >= 0) e["id"] = defs[x.instance].at("id"), e["pred_class"] = kClassNames[defs[x.instance].at("class").get<int>()];
     misses.push_back(e);
   }
-  return {{"false_positives", fps}, {"misses", misses}};
+  json out = {{"false_positives", fps}, {"misses", misses}};
+  if (!views.empty()) {
+    std::vector<bool> missedGt(gt.defects.size(), false);
+    for (const auto& x : m.misses) missedGt[x.gt] = true;
+    int agreed = 0, kept = 0;
+    for (std::size_t g = 0; g < gt.defects.size(); ++g) {
+      const auto v = views.find(gt.defects[g].id);
+      if (v == views.end() || !eval::viewsAgree(v->second)) continue;
+      ++agreed;
+      kept += !missedGt[g];
+    }
+    out["views_agree"] = {{"defects", agreed}, {"kept", kept}, {"kept_share", agreed ? json(double(kept) / agreed) : json(nullptr)}};
+  }
+  return out;
 }
 
 void printMistakes(const json& mj) {
@@ -409,6 +423,12 @@ Handler addEval(CLI::App& app) {
         std::printf("the simulator's defect-level proxy with voting: recall %.3f, precision %.3f (random false positives left out); "
                     "this run's recall is %.0f %% of it\n",
                     gt.proxy->recallWithVoting, gt.proxy->precisionWithVoting, 100 * scored.score.recall() / gt.proxy->recallWithVoting);
+      if (mistakes.contains("views_agree")) {
+        const auto& a = mistakes["views_agree"];
+        std::printf("views' agreement: %d of the %d defects are masked with their class in two frames or more and in half the "
+                    "frames that hold them or more: a vote that needs two views to agree should keep these; this run keeps %d of them\n",
+                    a["defects"].get<int>(), scored.score.groundTruth, a["kept"].get<int>());
+      }
       printMistakes(mistakes);
     }
     return 0;

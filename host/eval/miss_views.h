@@ -16,6 +16,12 @@ struct MissViews {
   int withClass = 0;  // of those, frames where most of the covered pixels have the defect's class
 };
 
+// Whether the frames agree on a defect as a vote can use: masked with its class in two frames or more, and in half
+// the frames that hold it or more. The simulator's proxy also counts a defect one frame of one or two detects, which
+// a vote cannot tell from a false detection of one view; a vote that needs two views to agree should keep every
+// defect this holds for (and keeps more: a frame's mask may cover less than `minCover` of a defect and still vote).
+inline bool viewsAgree(const MissViews& v) { return v.withClass >= 2 && 2 * v.withClass >= v.holding; }
+
 // Per GT id in `ids` (their classes `cls`, same order): the counts over the frames of `sceneDir`. Empty where the
 // scene has no gt_masks/ or masks/ (a scene without the simulator's images); a frame whose two images cannot be
 // read, or differ in size, is skipped.

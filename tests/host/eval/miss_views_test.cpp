@@ -49,3 +49,14 @@ TEST_CASE("eval counts the frames that hold a missed defect and those whose mask
   CHECK(eval::missViews(dir, {4, 7}, {2, 0}).empty());
   fs::remove_all(dir);
 }
+
+TEST_CASE("the views agree on a defect when two frames or more, and half those that hold it, mask it with its class",
+          "[eval]") {
+  CHECK(eval::viewsAgree({2, 2, 2}));
+  CHECK(eval::viewsAgree({4, 3, 2}));
+  CHECK_FALSE(eval::viewsAgree({1, 1, 1}));   // one frame: a vote cannot tell it from a false detection
+  CHECK_FALSE(eval::viewsAgree({2, 1, 1}));   // one of two
+  CHECK_FALSE(eval::viewsAgree({2, 2, 1}));   // both, but one with another class
+  CHECK_FALSE(eval::viewsAgree({5, 4, 2}));   // two of five with its class
+  CHECK_FALSE(eval::viewsAgree({0, 0, 0}));
+}
