@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <numeric>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 
 #include "mask_components.h"
@@ -54,17 +57,86 @@ cv::Mat localMean(const cv::Mat& f32, const cv::Mat& mask, double sigmaPx, cv::M
   return out;
 }
 
+// A mottled defect (dark pores in a paler matrix: honeycombing) has pixels on both sides of half way, so the
+// per-pixel snap leaves its cut, and a cut follows its outermost dark pixels: inside its outline by a part of the
+// mottling's scale, all round (honeycombs 2-7 % small per view). Its pixels are not each inside or outside by
+// their colour, but on average they are: at each distance d from the cut's boundary (within `reach`), the mean
+// colour over the whole boundary, projected between the defect's mean (d in [-reach, -reach/2]) and the
+// surface's ([reach/2, reach]), is the share of the pixels there that the defect covers. The region's area is the
+// cut's plus the sum over the band of those shares less the cut's own (1 inside, 0 outside); the region is the
+// level of the smoothed outline below that holds that area. The distances are from the cut's outline smoothed
+// (blurred by a third of `reach`, at half): the cut's own outline follows single pixels by their colour, so a
+// pale pixel just outside it would be pale because the cut left it out, and the shares there would say the
+// defect stops at the cut. A band round even the smoothed cut holds a few more pores than the defect does (the cut
+// ran past them and the smoothing follows it a little): at 4K, where a pore is some 16 px, this comes 1-4 % over.
+// Nothing where the two means do not stand apart by half of `minSeparation` of the band's spread.
+void snapMottled(const cv::Mat& f32, cv::Mat& fg, int reach, double minSeparation) {
+  cv::Mat smooth;
+  fg.convertTo(smooth, CV_32F, 1.0 / 255);
+  cv::GaussianBlur(smooth, smooth, cv::Size(), reach / 3.0);
+  fg = smooth >= 0.5f;
+  cv::Mat dIn, dOut;
+  cv::distanceTransform(fg, dIn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::distanceTransform(~fg, dOut, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::Mat signedD(fg.size(), CV_32F);  // at the pixel's centre, negative inside
+  for (int y = 0; y < fg.rows; ++y)
+    for (int x = 0; x < fg.cols; ++x)
+      signedD.at<float>(y, x) = fg.at<uchar>(y, x) ? 0.5f - dIn.at<float>(y, x) : dOut.at<float>(y, x) - 0.5f;
+  const int bins = 4 * reach;  // of half a pixel, over [-reach, reach)
+  std::vector<cv::Vec3d> sum(bins, cv::Vec3d(0, 0, 0));
+  std::vector<double> count(bins, 0);
+  cv::Vec3d in(0, 0, 0), out(0, 0, 0), sq(0, 0, 0);
+  double nIn = 0, nOut = 0;
+  for (int y = 0; y < fg.rows; ++y)
+    for (int x = 0; x < fg.cols; ++x) {
+      const float d = signedD.at<float>(y, x);
+      if (d < -reach || d >= reach) continue;
+      const cv::Vec3f c = f32.at<cv::Vec3f>(y, x);
+      const int b = static_cast<int>(std::floor(2 * (d + reach)));
+      sum[b] += cv::Vec3d(c), count[b] += 1;
+      if (d < -0.5 * reach) in += cv::Vec3d(c), nIn += 1;
+      if (d >= 0.5 * reach) out += cv::Vec3d(c), nOut += 1;
+      sq += cv::Vec3d(c).mul(cv::Vec3d(c));
+    }
+  if (nIn < 16 || nOut < 16) return;
+  const double band = std::accumulate(count.begin(), count.end(), 0.0);
+  cv::Vec3d mean(0, 0, 0);
+  for (int b = 0; b < bins; ++b) mean += sum[b];
+  mean /= band;
+  in /= nIn, out /= nOut;
+  const cv::Vec3d dir = in - out;
+  const double dd = dir.dot(dir);
+  double spread = 0;  // the band's variance, summed over the channels
+  for (int k = 0; k < 3; ++k) spread += std::max(0.0, sq[k] / band - mean[k] * mean[k]);
+  if (dd < 1e-6 || dd < 0.25 * minSeparation * minSeparation * spread) return;
+  double area = cv::countNonZero(fg);
+  for (int b = reach; b < bins - reach; ++b) {  // |d| < reach / 2
+    if (count[b] == 0) continue;
+    const double share = (sum[b] / count[b] - out).dot(dir) / dd;
+    const bool inside = b < 2 * reach;  // d < 0
+    area += (share - (inside ? 1.0 : 0.0)) * count[b];
+  }
+  // The level of the smoothed outline that holds `area` pixels: it falls off across the outline continuously, so
+  // any area between its extremes is one level (whole rings of the signed distance would step by a perimeter).
+  std::vector<float> levels(smooth.begin<float>(), smooth.end<float>());
+  const std::size_t target = static_cast<std::size_t>(std::clamp(std::lround(area), 1l, static_cast<long>(levels.size())));
+  std::nth_element(levels.begin(), levels.begin() + (target - 1), levels.end(), std::greater<float>());
+  fg = smooth >= std::max(levels[target - 1], 1e-3f);
+}
+
 // The cut's boundary placed where the image's colour is half way between the defect's and the surface's (their
 // local means just inside and just outside the cut): a graph cut resolves a blurred edge's mixed pixels toward
 // the side it started from, a pixel or so, which is several per cent of a small region's area. Pixels within
 // `zonePx` of the cut's boundary are in when their colour projects past half way from the outside mean to the
 // inside, where the two means stand apart by at least `minSeparation` of their local spread (a textured or
-// mottled defect's pixels straddle half way and would be thrown out: there the cut stands).
+// mottled defect's pixels straddle half way and would be thrown out: there the cut stands, and where most of the
+// boundary does so on a defect that varies within far more than the surface, snapMottled places it).
 // And the mask's pixels the cut left out further from its boundary (a graph cut's preference for short
 // boundaries cuts off thin tails, and a strong line across a defect, a joint, can cut it in two) come back when
 // they are unlike the surface outside the mask: their 5 x 5 mean further than `minSeparation` of the surface's
 // local spread from its local mean (a defect paler towards one end is still unlike the concrete around it).
-void snapBoundary(const cv::Mat& bgr, cv::Mat& fg, const cv::Mat& mask, int zonePx, double minSeparation) {
+void snapBoundary(const cv::Mat& bgr, cv::Mat& fg, const cv::Mat& mask, int zonePx, double minSeparation,
+                  double mottledSeparation) {
   cv::Mat f32, inner, outer, ring;
   bgr.convertTo(f32, CV_32FC3);
   cv::erode(fg, inner, disc(zonePx));
@@ -87,6 +159,8 @@ void snapBoundary(const cv::Mat& bgr, cv::Mat& fg, const cv::Mat& mask, int zone
   if (vBg.empty()) vBg = vOut;
   const float sep2 = static_cast<float>(minSeparation * minSeparation);
   const cv::Mat before = fg.clone();
+  int nearPx = 0, straddling = 0;
+  double varIn = 0, varOut = 0;
   for (int y = 0; y < fg.rows; ++y) {
     const uchar* nz = near.ptr<uchar>(y);
     const uchar* lo = leftOut.ptr<uchar>(y);
@@ -101,12 +175,21 @@ void snapBoundary(const cv::Mat& bgr, cv::Mat& fg, const cv::Mat& mask, int zone
       }
       const cv::Vec3f d = mIn.at<cv::Vec3f>(y, x) - out;
       const float dd = d.dot(d);
-      if (dd < 1e-3f || dd < sep2 * 0.5f * (vIn.at<float>(y, x) + vOut.at<float>(y, x))) continue;
+      ++nearPx;
+      varIn += vIn.at<float>(y, x), varOut += vOut.at<float>(y, x);
+      if (dd < 1e-3f || dd < sep2 * 0.5f * (vIn.at<float>(y, x) + vOut.at<float>(y, x))) {
+        straddling += dd >= 1e-3f;
+        continue;
+      }
       f[x] = (c - out).dot(d) / dd >= 0.5f ? 255 : 0;
     }
   }
   // What came back must join the cut (a lone pixel of noise in the mask's margin does not).
   fg = componentsTouching(fg, before);
+  // Most of the boundary's pixels straddle half way, and the defect's own colours spread over four times the
+  // surface's variance (twice its standard deviation): a mottled defect (snapMottled). A defect merely faint
+  // against the texture straddles too, but its inside varies no more than the concrete does.
+  if (2 * straddling > nearPx && varIn > 4 * varOut) snapMottled(f32, fg, 6 * zonePx, mottledSeparation);
 }
 
 // How sharply a region's outline separates the image: the colours in a band `k` px wide just inside it against
@@ -226,7 +309,7 @@ Attempt cutAndSnap(const Window& w, int band0, const RefineOptions& o, bool from
   } else {
     a.full = fg.clone();
   }
-  snapBoundary(w.bgr, a.full, w.maskFull, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation);
+  snapBoundary(w.bgr, a.full, w.maskFull, std::max(2, static_cast<int>(std::ceil(1.5 / s))), o.snapSeparation, o.minSeparation);
   return a;
 }
 

@@ -9,7 +9,10 @@
 // or of the outer edge the image says the mask is off by more than the band. The cut is kept only when it is plausible: the defect still overlaps its core, its colours stand
 // apart from those just outside it (minSeparation), its outline separates the image better than the mask's
 // (preferCut: the colours in a narrow band inside against those outside; an exact mask stays as it is), and its
-// area is within [minRatio, maxRatio] of the mask's; otherwise the mask stands, and `refined` says so.
+// area is within [minRatio, maxRatio] of the mask's; otherwise the mask stands, and `refined` says so. The cut's
+// boundary is then snapped to where the image is half way between the defect and the surface; on a mottled defect
+// (pores in a paler matrix), whose pixels are not each one or the other, to where the mean colour along the
+// whole boundary says the defect's share of the pixels is.
 #pragma once
 #include <opencv2/core.hpp>
 #include <string>

@@ -6,6 +6,7 @@
 
 #include <catch2/catch_test_macros.hpp>
 #include <cmath>
+#include <map>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
@@ -169,4 +170,72 @@ TEST_CASE("a region with nothing in the image to refine it by keeps its mask", "
   off.enabled = false;
   CHECK_FALSE(quantify::refineRegion(scene(shape, {60, 95, 150}, 3), mask, cv::boundingRect(mask), off).refined);
   CHECK_FALSE(quantify::refineRegion(img, cv::Mat::zeros(img.size(), CV_8U), {0, 0, 1, 1}).refined);  // empty
+}
+
+// Honeycombing as a drawn pattern (not the renderer's): the patch is a grid of square cells, 6 or 9 px, a third to
+// a half of them dark pores and the rest a matrix each cell of which is a little darker than the concrete or as
+// pale; rotated, so the cells do not line up with the pixels. Its outermost cells are as often matrix as pore, and a cut by colour follows the
+// outermost pores, inside the outline all round. The area must come to the patch's with exact, dilated, eroded
+// and jittered masks: within 3.5 % each, 2 % mean.
+TEST_CASE("a mottled defect (pores in a paler matrix) comes to its outline's area, not its outermost pores'",
+          "[quantify][area][refine]") {
+  const cv::Mat shape = patchShape({480, 360});
+  const double truth = cv::countNonZero(shape);
+  struct Look {
+    int cellPx;
+    double pores, poreShade, matrixLo, matrixHi, angleDeg;
+    std::uint64_t seed;
+  };
+  double sumAbs = 0;  // over every look and mask
+  int n = 0;
+  for (const Look& look : {Look{6, 0.45, 0.40, 0.78, 1.02, 17, 31}, Look{9, 0.35, 0.30, 0.84, 1.0, -29, 32}}) {
+    std::mt19937 rng(static_cast<unsigned>(look.seed));
+    std::uniform_real_distribution<double> u(0, 1);
+    std::map<std::pair<int, int>, double> cellShade;
+    const double ca = std::cos(look.angleDeg * M_PI / 180), sa = std::sin(look.angleDeg * M_PI / 180);
+    // The concrete (scene() above), its patch drawn the concrete's own colour, then the cells shaded inside it.
+    cv::Mat img = scene(shape, {150, 154, 158}, look.seed);
+    cv::Mat f;
+    img.convertTo(f, CV_32FC3);
+    cv::Mat shade(shape.size(), CV_32F, cv::Scalar(1));
+    for (int y = 0; y < shape.rows; ++y)
+      for (int x = 0; x < shape.cols; ++x) {
+        if (!shape.at<uchar>(y, x)) continue;
+        const int cx = static_cast<int>(std::floor((ca * x + sa * y) / look.cellPx)),
+                  cy = static_cast<int>(std::floor((-sa * x + ca * y) / look.cellPx));
+        auto it = cellShade.find({cx, cy});
+        if (it == cellShade.end()) {
+          const double matrix = look.matrixLo + (look.matrixHi - look.matrixLo) * u(rng);
+          it = cellShade.emplace(std::pair{cx, cy}, u(rng) < look.pores ? look.poreShade : matrix).first;
+        }
+        shade.at<float>(y, x) = static_cast<float>(it->second);
+      }
+    cv::GaussianBlur(shade, shade, cv::Size(), 0.9);  // the optics, over the cells' edges
+    for (int y = 0; y < f.rows; ++y)
+      for (int x = 0; x < f.cols; ++x) f.at<cv::Vec3f>(y, x) *= shade.at<float>(y, x);
+    f.convertTo(img, CV_8UC3);
+    struct Case {
+      const char* name;
+      cv::Mat mask;
+    };
+    const Case cases[] = {{"exact", shape.clone()},
+                          {"dilated 4 px", grown(shape, 4)},
+                          {"dilated 8 px", grown(shape, 8)},
+                          {"eroded 3 px", grown(shape, -3)},
+                          {"dilated 5 px, jittered", jittered(grown(shape, 5), 2.0, 41)}};
+    for (const auto& c : cases) {
+      const double maskErr = cv::countNonZero(c.mask) / truth - 1;
+      const auto r = quantify::refineRegion(img, c.mask, cv::boundingRect(c.mask));
+      const double err = cv::countNonZero(r.mask) / truth - 1;
+      INFO(look.cellPx << " px cells, mask " << c.name << ": " << maskErr * 100 << " %, "
+                       << (r.refined ? "refined " : r.reason + " ") << err * 100 << " %");
+      CHECK(std::abs(err) < 0.035);
+      sumAbs += std::abs(err), ++n;
+      // The outline comes out by one level all round, so where the cut was off in one place its area is right and
+      // its outline a little off there: most of it still lies on the patch.
+      CHECK(cv::countNonZero(r.mask & shape) > 0.94 * cv::countNonZero(r.mask));
+    }
+  }
+  // Following the outermost pores, the cut alone came to 3.4 % mean (eroded masks 8 and 12 % small).
+  CHECK(sumAbs / n < 0.02);
 }

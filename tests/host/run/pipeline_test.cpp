@@ -170,10 +170,12 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
                                    << ", areas " << e["area_mean_abs_rel_error"].dump());
   // Every defect is found, one of them (a spalling on the footing) only two views see (vote/few_views.h).
   CHECK(e["recall"].get<double>() >= 0.95);
-  // Exact masks: the region refinement must not move them (region_refine.h keeps a mask on the image's edge).
+  // Exact masks: the region refinement must not move them (region_refine.h keeps a mask on the image's edge; a
+  // honeycomb's cut, following its outermost pores, used to replace it 4 % small). 3 %: the spalling beside the
+  // footing's corner is 2.2 % low (its footprint, area.cpp's plane check), every other class within 0.2 %.
   for (const auto& [cls, err] : e["area_mean_abs_rel_error"].items()) {
     INFO("class " << cls);
-    CHECK(err.get<double>() <= 0.05);
+    CHECK(err.get<double>() <= 0.03);
   }
   // The scene's photometry is drawn at random (its crack reflectance too) and the estimator is not told it: at
   // 1280x720 no crack here is wide enough in pixels to show its own contrast, so the widths rest on the
