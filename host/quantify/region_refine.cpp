@@ -74,14 +74,14 @@ void snapMottled(const cv::Mat& f32, cv::Mat& fg, int reach, double minSeparatio
   cv::Mat smooth;
   fg.convertTo(smooth, CV_32F, 1.0 / 255);
   cv::GaussianBlur(smooth, smooth, cv::Size(), reach / 3.0);
-  fg = smooth >= 0.5f;
+  const cv::Mat outline = smooth >= 0.5f;  // the smoothed cut (fg stays the cut until the end)
   cv::Mat dIn, dOut;
-  cv::distanceTransform(fg, dIn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  cv::distanceTransform(~fg, dOut, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::distanceTransform(outline, dIn, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  cv::distanceTransform(~outline, dOut, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   cv::Mat signedD(fg.size(), CV_32F);  // at the pixel's centre, negative inside
   for (int y = 0; y < fg.rows; ++y)
     for (int x = 0; x < fg.cols; ++x)
-      signedD.at<float>(y, x) = fg.at<uchar>(y, x) ? 0.5f - dIn.at<float>(y, x) : dOut.at<float>(y, x) - 0.5f;
+      signedD.at<float>(y, x) = outline.at<uchar>(y, x) ? 0.5f - dIn.at<float>(y, x) : dOut.at<float>(y, x) - 0.5f;
   const int bins = 4 * reach;  // of half a pixel, over [-reach, reach)
   std::vector<cv::Vec3d> sum(bins, cv::Vec3d(0, 0, 0));
   std::vector<double> count(bins, 0);
@@ -109,7 +109,7 @@ void snapMottled(const cv::Mat& f32, cv::Mat& fg, int reach, double minSeparatio
   double spread = 0;  // the band's variance, summed over the channels
   for (int k = 0; k < 3; ++k) spread += std::max(0.0, sq[k] / band - mean[k] * mean[k]);
   if (dd < 1e-6 || dd < 0.25 * minSeparation * minSeparation * spread) return;
-  double area = cv::countNonZero(fg);
+  double area = cv::countNonZero(outline);
   for (int b = reach; b < bins - reach; ++b) {  // |d| < reach / 2
     if (count[b] == 0) continue;
     const double share = (sum[b] / count[b] - out).dot(dir) / dd;
