@@ -13,21 +13,24 @@ namespace {
 
 using FlannIndex = flann::Index<flann::L2_Simple<float>>;
 
+// For each of `queries`, the indices of `points` within `radius` (at most `maxNeighbours`; -1 all).
 template <class Visit>
-void forEachNeighbourhood(const std::vector<Eigen::Vector3f>& points, double radius, Visit visit) {
-  if (points.empty()) return;
+void forEachNeighbourhood(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& queries,
+                          double radius, Visit visit, int maxNeighbours = -1) {
+  if (points.empty() || queries.empty()) return;
   flann::Matrix<float> data(const_cast<float*>(points[0].data()), points.size(), 3);
   FlannIndex index(data, flann::KDTreeSingleIndexParams(12));
   index.buildIndex();
   flann::SearchParams sp;
   sp.cores = 0;  // all cores
   sp.sorted = false;
+  sp.max_neighbors = maxNeighbours;
   const std::size_t batch = 1 << 16;
   std::vector<std::vector<std::size_t>> ind;
   std::vector<std::vector<float>> dist;
-  for (std::size_t first = 0; first < points.size(); first += batch) {
-    const std::size_t n = std::min(batch, points.size() - first);
-    flann::Matrix<float> q(const_cast<float*>(points[first].data()), n, 3);
+  for (std::size_t first = 0; first < queries.size(); first += batch) {
+    const std::size_t n = std::min(batch, queries.size() - first);
+    flann::Matrix<float> q(const_cast<float*>(queries[first].data()), n, 3);
     // FLANN's L2 works on squared distances; a tiny slack keeps points exactly at eps inside.
     index.radiusSearch(q, ind, dist, static_cast<float>(radius * radius * (1 + 1e-6)), sp);
     for (std::size_t i = 0; i < n; ++i) visit(first + i, ind[i]);
@@ -38,10 +41,17 @@ void forEachNeighbourhood(const std::vector<Eigen::Vector3f>& points, double rad
 
 std::vector<std::vector<std::uint32_t>> radiusNeighbours(const std::vector<Eigen::Vector3f>& points, double radius) {
   std::vector<std::vector<std::uint32_t>> out(points.size());
-  forEachNeighbourhood(points, radius, [&](std::size_t i, const std::vector<std::size_t>& nb) {
+  forEachNeighbourhood(points, points, radius, [&](std::size_t i, const std::vector<std::size_t>& nb) {
     out[i].assign(nb.begin(), nb.end());
     std::sort(out[i].begin(), out[i].end());
   });
+  return out;
+}
+
+std::vector<bool> anyWithin(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& queries,
+                            double radius) {
+  std::vector<bool> out(queries.size(), false);
+  forEachNeighbourhood(points, queries, radius, [&](std::size_t i, const std::vector<std::size_t>& nb) { out[i] = !nb.empty(); }, 1);
   return out;
 }
 
@@ -54,14 +64,14 @@ DbscanResult dbscan(const std::vector<Eigen::Vector3f>& points, const DbscanOpti
   if (n == 0) return r;
   // Pass 1: core points.
   std::vector<char> core(n, 0);
-  forEachNeighbourhood(points, o.eps, [&](std::size_t i, const std::vector<std::size_t>& nb) {
+  forEachNeighbourhood(points, points, o.eps, [&](std::size_t i, const std::vector<std::size_t>& nb) {
     core[i] = static_cast<int>(nb.size()) >= o.minPts;
   });
   // Pass 2: connect core points; remember each border point's nearest core neighbour.
   UnionFind uf(n);
   std::vector<int> nearestCore(n, -1);
   std::vector<float> nearestDist(n, 0);
-  forEachNeighbourhood(points, o.eps, [&](std::size_t i, const std::vector<std::size_t>& nb) {
+  forEachNeighbourhood(points, points, o.eps, [&](std::size_t i, const std::vector<std::size_t>& nb) {
     for (std::size_t j : nb) {
       if (!core[j] || j == i) continue;
       if (core[i]) {

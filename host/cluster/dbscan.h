@@ -23,6 +23,10 @@ DbscanResult dbscan(const std::vector<Eigen::Vector3f>& points, const DbscanOpti
 // Radius neighbours of every point (itself included), from FLANN in batches; sorted by index.
 std::vector<std::vector<std::uint32_t>> radiusNeighbours(const std::vector<Eigen::Vector3f>& points, double radius);
 
+// For each of `queries`, whether any of `points` lies within `radius` of it (the same FLANN radius search).
+std::vector<bool> anyWithin(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& queries,
+                            double radius);
+
 // Median distance from a point to its k-th nearest other point (over a sample of up to 2000 points): the
 // k-distance DBSCAN's radius is usually chosen from.
 double medianKDistance(const std::vector<Eigen::Vector3f>& points, int k);
