@@ -128,6 +128,55 @@ std::optional<double> planeCheckedArea(const cv::Mat& region, const cv::Rect& bo
   return sum;
 }
 
+// The region's pixels with a depth (every `step`-th in x and y, about 20 000 at most) back-projected, camera
+// frame mm; `a` the region's pixel count and bounding box (image coordinates).
+std::vector<Eigen::Vector3d> backProjected(const cv::Mat& region, const geom::Camera& camera, std::span<const float> depth,
+                                           const iface::AreaResult& a) {
+  std::vector<Eigen::Vector3d> pts;
+  const int step = std::max(1, static_cast<int>(std::sqrt(double(a.count) / 20000.0)));
+  for (int y = a.minY; y <= a.maxY; y += step)
+    for (int x = a.minX; x <= a.maxX; x += step) {
+      const std::size_t i = std::size_t(y) * camera.width + x;
+      if (!region.at<uchar>(y, x) || !(depth[i] > 0)) continue;
+      const auto r = camera.unproject({double(x), double(y)});
+      if (r) pts.push_back(*r * depth[i]);
+    }
+  return pts;
+}
+
+// Extent on the surface: the 1st-99th percentile span of the points along their major and minor axes, widened by
+// the two percent it leaves out; the mean depth and the pixel's size there.
+void measureExtent(const std::vector<Eigen::Vector3d>& pts, const Principal& axes, const geom::Camera& camera,
+                   AreaMeasurement& m) {
+  const auto& [mean, es] = axes;
+  const Eigen::Vector3d major = es.eigenvectors().col(2), minor = es.eigenvectors().col(1);
+  std::vector<double> u, v;
+  for (const auto& p : pts) u.push_back((p - mean).dot(major)), v.push_back((p - mean).dot(minor));
+  m.length.value = (percentileOf(u, 0.99) - percentileOf(u, 0.01)) / 0.98;
+  m.width.value = (percentileOf(v, 0.99) - percentileOf(v, 0.01)) / 0.98;
+  m.meanDepthMm = mean.z();
+  m.pixelSizeMm = mean.z() / std::sqrt(camera.fx * camera.fy);
+}
+
+// The 95 % uncertainties: the boundary (half a pixel all round, over `pixels` region pixels) and the scale (the
+// depth noise at the mean depth, and 0.5 % of calibration).
+void stateUncertainty(const cv::Mat& region, std::uint64_t pixels, const AreaOptions& o, AreaMeasurement& m) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(region.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  for (const auto& c : contours) m.perimeterPx += cv::arcLength(c, true);
+  const double meanFoot = m.area.value / double(pixels);  // mm² per pixel, tilt included
+  const double depthRel = (o.depthSigmaBaseMm + o.depthSigmaRel * m.meanDepthMm) / std::max(1.0, m.meanDepthMm);
+  const double scaleRel = std::hypot(0.005, depthRel);
+  // Boundary: half a pixel all round is one perimeter-length band of 0.5 px; area scales as length squared.
+  const double boundary = 0.5 * m.perimeterPx * meanFoot;
+  m.area.uncertainty = 2 * std::hypot(0.5 * boundary, 2 * scaleRel * m.area.value);
+  m.areaScaleMap.uncertainty = 2 * std::hypot(0.5 * boundary * m.areaScaleMap.value / std::max(1e-9, m.area.value),
+                                              2 * scaleRel * m.areaScaleMap.value);
+  const double edge = std::sqrt(meanFoot);
+  m.length.uncertainty = 2 * std::hypot(edge, scaleRel * m.length.value);
+  m.width.uncertainty = 2 * std::hypot(edge, scaleRel * m.width.value);
+}
+
 }  // namespace
 
 AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom::Camera& camera,
@@ -164,31 +213,13 @@ AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom:
   m.areaFootprintMap = m.area.value;
   m.areaScaleMap.value = b.validCount ? b.sum * double(b.count) / b.validCount : 0;
 
-  // Extent on the surface from the back-projected region pixels.
-  std::vector<Eigen::Vector3d> pts;
-  const int step = std::max(1, static_cast<int>(std::sqrt(double(a.count) / 20000.0)));
-  for (int y = a.minY; y <= a.maxY; y += step)
-    for (int x = a.minX; x <= a.maxX; x += step) {
-      const std::size_t i = std::size_t(y) * camera.width + x;
-      if (!region.at<uchar>(y, x) || !(depth[i] > 0)) continue;
-      const auto r = camera.unproject({double(x), double(y)});
-      if (r) pts.push_back(*r * depth[i]);
-    }
-  double pxSize = 0;
+  const std::vector<Eigen::Vector3d> pts = backProjected(region, camera, depth, a);
   std::vector<const Eigen::Vector3d*> use;
   for (const auto& p : pts) use.push_back(&p);
   Principal axes;
   if (pts.size() >= 3) {
     axes = principal(use);
-    const auto& [mean, es] = axes;
-    const Eigen::Vector3d major = es.eigenvectors().col(2), minor = es.eigenvectors().col(1);
-    std::vector<double> u, v;
-    for (const auto& p : pts) u.push_back((p - mean).dot(major)), v.push_back((p - mean).dot(minor));
-    // 1st-99th percentile span, widened by the two percent it leaves out.
-    m.length.value = (percentileOf(u, 0.99) - percentileOf(u, 0.01)) / 0.98;
-    m.width.value = (percentileOf(v, 0.99) - percentileOf(v, 0.01)) / 0.98;
-    m.meanDepthMm = mean.z();
-    pxSize = mean.z() / std::sqrt(camera.fx * camera.fy);
+    measureExtent(pts, axes, camera, m);
   }
   // The footprint map checked against the region's own plane (planeCheckedArea).
   if (o.planeFootprint && pts.size() >= 50) {
@@ -196,21 +227,7 @@ AreaMeasurement measureArea(Backend& backend, const cv::Mat& region, const geom:
     m.planeRmsMm = pf.rms;
     if (const auto checked = planeCheckedArea(region, box, camera, area, pf, o)) m.area.value = *checked, m.footprintFromPlane = true;
   }
-  m.pixelSizeMm = pxSize;
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(region.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  for (const auto& c : contours) m.perimeterPx += cv::arcLength(c, true);
-  const double meanFoot = m.area.value / double(a.count);  // mm² per pixel, tilt included
-  const double depthRel = (o.depthSigmaBaseMm + o.depthSigmaRel * m.meanDepthMm) / std::max(1.0, m.meanDepthMm);
-  const double scaleRel = std::hypot(0.005, depthRel);
-  // Boundary: half a pixel all round is one perimeter-length band of 0.5 px; area scales as length squared.
-  const double boundary = 0.5 * m.perimeterPx * meanFoot;
-  m.area.uncertainty = 2 * std::hypot(0.5 * boundary, 2 * scaleRel * m.area.value);
-  m.areaScaleMap.uncertainty = 2 * std::hypot(0.5 * boundary * m.areaScaleMap.value / std::max(1e-9, m.area.value),
-                                              2 * scaleRel * m.areaScaleMap.value);
-  const double edge = std::sqrt(meanFoot);
-  m.length.uncertainty = 2 * std::hypot(edge, scaleRel * m.length.value);
-  m.width.uncertainty = 2 * std::hypot(edge, scaleRel * m.width.value);
+  stateUncertainty(region, a.count, o, m);
   return m;
 }
 
