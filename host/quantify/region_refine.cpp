@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <numeric>
 #include <vector>
 #include <opencv2/imgproc.hpp>
 
@@ -60,10 +59,10 @@ cv::Mat localMean(const cv::Mat& f32, const cv::Mat& mask, double sigmaPx, cv::M
 // A mottled defect (dark pores in a paler matrix: honeycombing) has pixels on both sides of half way, so the
 // per-pixel snap leaves its cut, and a cut follows its outermost dark pixels: inside its outline by a part of the
 // mottling's scale, all round (honeycombs 2-7 % small per view). Its pixels are not each inside or outside by
-// their colour, but on average they are: at each distance d from the cut's boundary (within `reach`), the mean
-// colour over the whole boundary, projected between the defect's mean (d in [-reach, -reach/2]) and the
-// surface's ([reach/2, reach]), is the share of the pixels there that the defect covers. The region's area is the
-// cut's plus the sum over the band of those shares less the cut's own (1 inside, 0 outside); the region is the
+// their colour, but on average they are: a pixel's colour projected between the defect's mean (at a distance d
+// from the cut's boundary in [-reach, -reach/2]) and the surface's ([reach/2, reach]) is, in expectation, 1 inside
+// the defect and 0 outside, pore or matrix. The region's area is the cut's plus the sum of those projections over
+// the pixels within reach/2 of the boundary, less the cut's own there (1 inside, 0 outside); the region is the
 // level of the smoothed outline below that holds that area. The distances are from the cut's outline smoothed
 // (blurred by a third of `reach`, at half): the cut's own outline follows single pixels by their colour, so a
 // pale pixel just outside it would be pale because the cut left it out, and the shares there would say the
@@ -82,40 +81,29 @@ void snapMottled(const cv::Mat& f32, cv::Mat& fg, int reach, double minSeparatio
   for (int y = 0; y < fg.rows; ++y)
     for (int x = 0; x < fg.cols; ++x)
       signedD.at<float>(y, x) = outline.at<uchar>(y, x) ? 0.5f - dIn.at<float>(y, x) : dOut.at<float>(y, x) - 0.5f;
-  const int bins = 4 * reach;  // of half a pixel, over [-reach, reach)
-  std::vector<cv::Vec3d> sum(bins, cv::Vec3d(0, 0, 0));
-  std::vector<double> count(bins, 0);
-  cv::Vec3d in(0, 0, 0), out(0, 0, 0), sq(0, 0, 0);
-  double nIn = 0, nOut = 0;
+  // Over the band |d| < reach: the colours' sum and squares (for the spread); the defect's mean from d < -reach/2,
+  // the surface's from d >= reach/2; and the pixels within reach/2, whose shares are summed.
+  cv::Vec3d in(0, 0, 0), out(0, 0, 0), sum(0, 0, 0), sq(0, 0, 0), near(0, 0, 0);
+  double nIn = 0, nOut = 0, nBand = 0, nNear = 0, nNearInside = 0;
   for (int y = 0; y < fg.rows; ++y)
     for (int x = 0; x < fg.cols; ++x) {
       const float d = signedD.at<float>(y, x);
       if (d < -reach || d >= reach) continue;
-      const cv::Vec3f c = f32.at<cv::Vec3f>(y, x);
-      const int b = static_cast<int>(std::floor(2 * (d + reach)));
-      sum[b] += cv::Vec3d(c), count[b] += 1;
-      if (d < -0.5 * reach) in += cv::Vec3d(c), nIn += 1;
-      if (d >= 0.5 * reach) out += cv::Vec3d(c), nOut += 1;
-      sq += cv::Vec3d(c).mul(cv::Vec3d(c));
+      const cv::Vec3d c(f32.at<cv::Vec3f>(y, x));
+      sum += c, sq += c.mul(c), ++nBand;
+      if (d < -0.5 * reach) in += c, ++nIn;
+      else if (d >= 0.5 * reach) out += c, ++nOut;
+      else near += c, ++nNear, nNearInside += d < 0;
     }
   if (nIn < 16 || nOut < 16) return;
-  const double band = std::accumulate(count.begin(), count.end(), 0.0);
-  cv::Vec3d mean(0, 0, 0);
-  for (int b = 0; b < bins; ++b) mean += sum[b];
-  mean /= band;
   in /= nIn, out /= nOut;
-  const cv::Vec3d dir = in - out;
+  const cv::Vec3d dir = in - out, mean = sum / nBand;
   const double dd = dir.dot(dir);
   double spread = 0;  // the band's variance, summed over the channels
-  for (int k = 0; k < 3; ++k) spread += std::max(0.0, sq[k] / band - mean[k] * mean[k]);
+  for (int k = 0; k < 3; ++k) spread += std::max(0.0, sq[k] / nBand - mean[k] * mean[k]);
   if (dd < 1e-6 || dd < 0.25 * minSeparation * minSeparation * spread) return;
-  double area = cv::countNonZero(outline);
-  for (int b = reach; b < bins - reach; ++b) {  // |d| < reach / 2
-    if (count[b] == 0) continue;
-    const double share = (sum[b] / count[b] - out).dot(dir) / dd;
-    const bool inside = b < 2 * reach;  // d < 0
-    area += (share - (inside ? 1.0 : 0.0)) * count[b];
-  }
+  // The shares summed over the pixels within reach/2, less the smoothed cut's own there.
+  const double area = cv::countNonZero(outline) + (near - nNear * out).dot(dir) / dd - nNearInside;
   // The level of the smoothed outline that holds `area` pixels: it falls off across the outline continuously, so
   // any area between its extremes is one level (whole rings of the signed distance would step by a perimeter).
   std::vector<float> levels(smooth.begin<float>(), smooth.end<float>());
