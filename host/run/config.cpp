@@ -102,6 +102,7 @@ const std::vector<Option>& options() {
       {"vote", "frame_batch", DM_REF(frameBatch), {1, 4096}},
       {"vote", "cull_cell_mm", DM_REF(vote.cullCellMm), {0, 1e6}},
       {"vote", "region_classes", DM_REF(vote.regionClasses)},
+      {"vote", "region_plurality", DM_REF(vote.regionPlurality)},
       {"cluster", "eps_mm", DM_REF(cluster.eps), {0, 1e5}},
       {"cluster", "min_pts", DM_REF(cluster.minPts), {1, 1000000}},
       {"cluster", "pca_radius_mm", DM_REF(cluster.pcaRadius), {0, 1e5}},

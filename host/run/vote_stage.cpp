@@ -88,9 +88,10 @@ VoteResult voteStage(const RunContext& ctx, const DatasetInput& in, const FrameS
   if (cfg.vote.regionClasses) {
     // Three voxels: neighbours across a one-voxel gap, as the clustering takes them.
     const auto rc = vote::regionClasses(cloud.cloud.points, r.votes, r.labels, 3.0 * cfg.densifyOptions.voxelMm,
-                                        cfg.vote.tau1, cfg.vote.tau2, cfg.vote.minViews);
-    spdlog::info("vote: area classes by region: {} regions, {} points given their region's class, {} undecided points "
-                 "recovered", rc.regions, rc.relabelled, rc.recovered);
+                                        cfg.vote.tau1, cfg.vote.tau2, cfg.vote.minViews, cfg.vote.regionPlurality);
+    spdlog::info("vote: area classes by region: {} regions ({} decided by a majority, {} by a plurality), {} points "
+                 "given their region's class, {} undecided points recovered", rc.regions, rc.byMajority, rc.byPlurality,
+                 rc.relabelled, rc.recovered);
   }
   if (cfg.vote.unanimousViews >= 2 && cfg.vote.unanimousViews < cfg.vote.minViews) {
     const auto fv = vote::fewViewDefects(cloud.cloud.points, r.votes, r.labels, cfg.vote.unanimousViews, cfg.vote.minViews,

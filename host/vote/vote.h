@@ -42,6 +42,7 @@ struct VoteOptions {
   std::uint32_t taskPoints = 512;  // points per kernel task (one work group's run)
   bool cull = true;            // false: every view tests every point (the unculled reference of the tests)
   bool regionClasses = true;   // area classes decided per region (region_classes.h), not per point
+  bool regionPlurality = true; // ... and, where no class holds tau2 of a region's votes, by a clear lead
   // Throws std::invalid_argument naming the option (config names) when a value is out of range.
   void check() const;
 };
