@@ -52,6 +52,7 @@ add_library(defectmap_host STATIC
   quantify/crack_network.cpp
   quantify/area.cpp
   quantify/mask_components.cpp
+  quantify/mask_margin.cpp
   quantify/region_refine.cpp
   quantify/grades.cpp
   quantify/views.cpp

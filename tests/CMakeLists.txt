@@ -50,6 +50,7 @@ add_executable(defectmap_tests
   host/quantify/area_test.cpp
   host/quantify/area_pieces_test.cpp
   host/quantify/region_refine_test.cpp
+  host/quantify/mask_margin_test.cpp
   host/run/pipeline_test.cpp
   host/run/resume_test.cpp
   host/run/frame_product_test.cpp

@@ -36,6 +36,9 @@ struct MeasuredView {
   std::string boundary = "mask", boundaryNote;
   bool boundaryChecked = false;  // the image checked it: refined, or the mask found on the image's edge
   int maskPixels = 0;
+  // Where the image could not check the mask: the run's mask margin (mask_margin.h) it was eroded by (> 0) or
+  // dilated by (< 0) before its area was taken; nullopt where none was applied.
+  std::optional<double> marginPx;
   // For the report's drawing: the crack's skeleton is not kept; the region outline is redrawn from the mask.
 };
 

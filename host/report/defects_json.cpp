@@ -65,6 +65,7 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
                                         {"boundary", v.boundary},
                                         {"boundary_note", v.boundaryNote.empty() ? json(nullptr) : json(v.boundaryNote)},
                                         {"mask_pixels", v.maskPixels},
+                                        {"margin_px", v.marginPx ? json(*v.marginPx) : json(nullptr)},
                                         {"components", v.regionComponents}}},
                             {"truncated", v.truncated},
                             {"measurements", values(v.values)}});
@@ -98,6 +99,12 @@ json defectsJson(const std::vector<quantify::DefectRecord>& defects, const Defec
     j["defects"].push_back(std::move(e));
   }
   j["summary"] = {{"defects", defects.size()}, {"by_class", byClass}, {"by_grade", byGrade}};
+  const auto& mm = s.maskMargin;
+  j["mask_margin"] = {{"calibrated", mm.calibrated},
+                      {"px", mm.calibrated ? json(mm.px) : json(nullptr)},
+                      {"spread_px", mm.calibrated ? json(mm.spreadPx) : json(nullptr)},
+                      {"views", mm.views},
+                      {"defects", mm.defects}};
   return j;
 }
 

@@ -6,6 +6,7 @@
 
 #include "quantify/defect_record.h"
 #include "quantify/grades.h"
+#include "quantify/mask_margin.h"
 
 namespace dm::report {
 
@@ -15,6 +16,7 @@ struct DefectsSummary {
   std::size_t points = 0, defectPoints = 0;
   std::string poses;  // where the poses came from
   std::string pointsHash;  // XXH3-64 of the points.ply written beside it (empty: none)
+  quantify::MaskMargin maskMargin;  // the detector's mask margin measured on the run's images
 };
 
 nlohmann::json defectsJson(const std::vector<quantify::DefectRecord>& defects, const DefectsSummary& summary,

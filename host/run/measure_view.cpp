@@ -123,6 +123,10 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
   } else {
     // The area on the region the image shows, not the mask as drawn (region_refine.h).
     const auto r = quantify::refineRegion(bgr, region.mask, region.box, refine);
+    quantify::MarginProfile profile(region.mask, region.box);
+    if (r.refined) out.marginOffsetPx = profile.offsetFor(r.refinedPixels);
+    else if (r.confirmed) out.marginOffsetPx = 0.0;
+    else if (profile.pixels() > 0) out.margin = std::move(profile);
     if (r.refined) {
       region.mask = r.mask;
       region.pixels = r.refinedPixels;
@@ -139,6 +143,7 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
     // to about the band a model's outline errs by: that much all round its outline goes into its uncertainty.
     if (!r.refined && !r.confirmed && r.bandPx > 0 && region.pixels > 0) {
       const double boundary = m.perimeterPx * r.bandPx * m.area.value / region.pixels;
+      out.bandUncertaintyMm2 = boundary;
       m.area.uncertainty = std::hypot(m.area.uncertainty, boundary);
       m.areaScaleMap.uncertainty = std::hypot(m.areaScaleMap.uncertainty, boundary);
     }

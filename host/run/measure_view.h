@@ -9,6 +9,7 @@
 #include "geom/pose.h"
 #include "quantify/crack.h"
 #include "quantify/defect_record.h"
+#include "quantify/mask_margin.h"
 #include "quantify/region_refine.h"
 #include "quantify/views.h"
 #include "scale/align.h"
@@ -37,6 +38,11 @@ struct ViewResult {
   std::optional<quantify::MeasuredView> view;  // nullopt: the defect's points hit no region here
   std::optional<quantify::CrackMeasurement> crack;  // cracks: the view's profiles, for the fused width
   std::vector<unsigned char> crop;              // JPEG, when asked for
+  // Area defects: the mask's margin profile (mask_margin.h) where the image could not check it, to be eroded by
+  // the run's margin; and where it could, the offset that turned the mask into the region the image showed.
+  std::optional<quantify::MarginProfile> margin;
+  std::optional<double> marginOffsetPx;
+  double bandUncertaintyMm2 = 0;  // the band term the unchecked mask's area uncertainty holds (in quadrature)
 };
 
 // `owner`: the instance's index in the view's ownership map; `voxelMm`: the point spacing. Several threads may

@@ -182,7 +182,7 @@ void writeOutputs(const RunContext& ctx, const DatasetInput& in, const Reconstru
   throwIfInterrupted();
   const report::DefectsSummary summary{ds.file.string(),          static_cast<int>(ds.frames.size()), facts.framesUsed,
                                        cloud.cloud.points.size(), votes.defectPoints,                recon.source,
-                                       hashFile(cfg.out / "points.ply")};
+                                       hashFile(cfg.out / "points.ply"),  q.maskMargin};
   io::writeAtomic(cfg.out / "defects.json", report::defectsJson(q.records, summary, q.tables).dump(1) + "\n");
   throwIfInterrupted();
   const auto seg = surfaces(recon, cloud);

@@ -12,6 +12,7 @@
 #include "densify_stage.h"
 #include "frames_stage.h"
 #include "quantify/defect_record.h"
+#include "quantify/mask_margin.h"
 #include "reconstruct_stage.h"
 #include "run_context.h"
 #include "vote_stage.h"
@@ -24,6 +25,7 @@ struct Quantified {
   std::vector<quantify::GradeTable> tables;          // the standards graded by
   cluster::ClusterResult clusters;                   // the instances measured: the cluster stage's, with the pieces
                                                      // of a crack whose traces meet joined into one
+  quantify::MaskMargin maskMargin;                   // the detector's mask margin measured on the run's images
 };
 
 Quantified quantifyStage(const RunContext& ctx, const FrameSet& frames, const Reconstruction& recon, const Cloud& cloud,
