@@ -108,6 +108,11 @@ TEST_CASE("run: the GPU path and the reference kernels give the same defects; ru
   }
   const json a = json::parse(test::slurp(gpuOut / "defects.json")), b = json::parse(test::slurp(refOut / "defects.json"));
   REQUIRE(a["defects"].size() == b["defects"].size());
+  // The simulated detector's masks are wider than its defects (dilated at its input scale, 1.5 px at 640 px, and
+  // blocky from it): the margin the images show is outward, a few pixels at 512 x 288.
+  CHECK(a["mask_margin"]["calibrated"] == true);
+  CHECK(a["mask_margin"]["px"].get<double>() > 0.3);
+  CHECK(a["mask_margin"]["px"].get<double>() < 4);
   REQUIRE(g.defects > 3);
   // The two paths agree up to rounding, not bit for bit: depth_warp's float arithmetic on the device rounds
   // differently from the C++ (Vulkan lets a GPU's division be 2.5 ULP off), so the fused clouds differ by a few
@@ -170,6 +175,11 @@ TEST_CASE("run with exact masks measures the synthetic defects", "[run][quantify
                                    << ", areas " << e["area_mean_abs_rel_error"].dump());
   // Every defect is found, one of them (a spalling on the footing) only two views see (vote/few_views.h).
   CHECK(e["recall"].get<double>() >= 0.95);
+  // Exact masks: the images confirm them as drawn, so the margin they show is none, to a fraction of a pixel.
+  const json margin = json::parse(test::slurp(out / "defects.json"))["mask_margin"];
+  WARN("mask margin " << margin.dump());
+  CHECK(margin["calibrated"] == true);
+  CHECK(std::abs(margin["px"].get<double>()) < 0.5);
   // Exact masks: the region refinement must not move them (region_refine.h keeps a mask on the image's edge; a
   // honeycomb's cut, following its outermost pores, used to replace it 4 % small). 3 %: the spalling beside the
   // footing's corner is 2.2 % low (its footprint, area.cpp's plane check), every other class within 0.2 %.
