@@ -155,7 +155,15 @@ std::vector<Case> scaleCases(engine::Context& ctx) {
       map.kernel = "scale_map";
       map.size = std::to_string(w) + "x" + std::to_string(h) + " step " + std::to_string(step);
       map.bytes = pixels * (4.0 + 8 + 12);  // must move: depth and rays read once, three outputs written
-      map.verify = [s, sp, &ctx, pixels] {
+      map.verify = [s, sp, &ctx, pixels, edgeRel] {
+        // Its input is depth_warp's output: made here when depth_warp's case did not run (`--filter scale_map`).
+        if (s->refDepth.empty()) {
+          s->warp->run(s->depth, s->depthRaysGpu, s->pp, 10, edgeRel);
+          std::vector<iface::vec4> gv(s->depth.size());
+          engine::download(ctx, s->warp->vertices(), gv.data(), gv.size() * sizeof(iface::vec4));
+          s->refDepth = ref::depthRaster(
+              {s->pp.depth_width, s->pp.depth_height, s->pp.out_width, s->pp.out_height, 10, edgeRel, 0, 0}, gv).depth;
+        }
         s->map->run(s->warp->alignedDepth(), s->rgbRaysGpu, sp);
         const auto r = ref::scaleMap(sp, s->refDepth, s->rgbRays);
         std::vector<float> area(pixels), sx(pixels);
