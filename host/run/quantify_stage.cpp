@@ -110,7 +110,8 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
 
 // The run's mask margin from the area views the image checked, and the views it could not check measured on their
 // masks eroded (or dilated) by it (mask_margin.h): their areas scaled by the pixels the moved outline holds over
-// the mask's, their uncertainty the margin's spread all round the outline in place of the band a model errs by.
+// the mask's, their uncertainty the margin's spread all round the outline in place of the band a model errs by;
+// their extents (length and width along the region's axes) less the margin either side.
 quantify::MaskMargin applyMaskMargin(const cluster::ClusterResult& clusters, Measurements& m) {
   std::vector<quantify::MarginSample> samples;
   for (std::size_t i = 0; i < m.margins.size(); ++i)
@@ -127,11 +128,19 @@ quantify::MaskMargin applyMaskMargin(const cluster::ClusterResult& clusters, Mea
         const double spread = 0.5 * (g.profile->pixelsAt(margin.px - 1.96 * margin.spreadPx) -
                                      g.profile->pixelsAt(margin.px + 1.96 * margin.spreadPx)) / n;
         quantify::MeasuredView& v = m.byInstance[i].at(frame);
+        double pixelMm = 0;
+        for (const auto& x : v.values)
+          if (x.key == "pixel_size_mm") pixelMm = x.value;
         for (auto& x : v.values) {
-          if (x.unit != "mm2") continue;
-          const double base = std::sqrt(std::max(0.0, x.uncertainty * x.uncertainty - g.bandMm2 * g.bandMm2));
-          x.uncertainty = std::hypot(base * ratio, spread * x.value);
-          x.value *= ratio;
+          if (x.unit == "mm2") {
+            const double base = std::sqrt(std::max(0.0, x.uncertainty * x.uncertainty - g.bandMm2 * g.bandMm2));
+            x.uncertainty = std::hypot(base * ratio, spread * x.value);
+            x.value *= ratio;
+          } else if (x.key == "length_mm" || x.key == "width_mm") {
+            // The extent along the region's axes: the margin on either side (at the region's mean pixel size).
+            x.value = std::max(0.0, x.value - 2 * margin.px * pixelMm);
+            x.uncertainty = std::hypot(x.uncertainty, 2 * 1.96 * margin.spreadPx * pixelMm);
+          }
         }
         v.marginPx = margin.px;
         // The region measured: the mask moved by the margin (what an area trace keeps of this view's mask, too).
