@@ -20,6 +20,13 @@ struct Value {
   std::string unit;  // "mm", "mm2", "deg"
 };
 
+// The value of that key, or null.
+inline const Value* findValue(const std::vector<Value>& values, const std::string& key) {
+  for (const auto& v : values)
+    if (v.key == key) return &v;
+  return nullptr;
+}
+
 struct MeasuredView {
   int frame = 0;
   std::string image;
@@ -73,11 +80,7 @@ struct DefectRecord {
                              // bound where kAreaOpenShare or more); 0 when a view holds it whole
   std::optional<WidthInfo> width;  // cracks
   std::vector<Grade> grades;
-  const Value* find(const std::string& key) const {
-    for (const auto& v : values)
-      if (v.key == key) return &v;
-    return nullptr;
-  }
+  const Value* find(const std::string& key) const { return findValue(values, key); }
 };
 
 std::vector<Value> crackValues(const CrackMeasurement& m);

@@ -116,8 +116,8 @@ std::vector<quantify::MeasuredView> wholeViews(int cls, const std::vector<quanti
     if (!v.truncated) whole.push_back(v);
   if (isLineClass(cls)) return whole;
   auto area = [](const quantify::MeasuredView& v) {
-    const auto it = std::find_if(v.values.begin(), v.values.end(), [](const auto& x) { return x.key == "area_mm2"; });
-    return it == v.values.end() ? 0.0 : it->value;
+    const quantify::Value* a = quantify::findValue(v.values, "area_mm2");
+    return a ? a->value : 0.0;
   };
   double cut = 0;
   for (const auto& v : views)

@@ -123,11 +123,10 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
   } else {
     // The area on the region the image shows, not the mask as drawn (region_refine.h).
     const auto r = quantify::refineRegion(bgr, region.mask, region.box, refine);
-    quantify::MarginProfile profile(region.mask, region.box);
-    if (r.refined) out.marginOffsetPx = profile.offsetFor(r.refinedPixels);
-    else if (r.confirmed) out.marginOffsetPx = 0.0;
-    else if (profile.pixels() > 0) out.margin = std::move(profile);
+    quantify::MarginProfile profile(region.mask, region.box);  // of the mask as drawn
+    ViewMargin margin;
     if (r.refined) {
+      margin.offsetPx = profile.offsetFor(r.refinedPixels);
       region.mask = r.mask;
       region.pixels = r.refinedPixels;
       region.box = cv::boundingRect(r.mask);
@@ -136,17 +135,16 @@ ViewResult measureInView(Backend& backend, const quantify::InstancePoints& insta
       mv.boundary = "image";
     } else {
       mv.boundaryNote = r.reason;
+      if (r.confirmed) margin.offsetPx = 0.0;
+      else if (profile.pixels() > 0) margin.profile = std::move(profile);
     }
     mv.boundaryChecked = r.refined || r.confirmed;
     auto m = quantify::measureArea(backend, region.mask, cam, al.depth, al.sx, al.sy, al.area);
     // A mask the image could not check (it does not show the defect apart, or the cut was implausible) is good
-    // to about the band a model's outline errs by: that much all round its outline goes into its uncertainty.
-    if (!r.refined && !r.confirmed && r.bandPx > 0 && region.pixels > 0) {
-      const double boundary = m.perimeterPx * r.bandPx * m.area.value / region.pixels;
-      out.bandUncertaintyMm2 = boundary;
-      m.area.uncertainty = std::hypot(m.area.uncertainty, boundary);
-      m.areaScaleMap.uncertainty = std::hypot(m.areaScaleMap.uncertainty, boundary);
-    }
+    // to about the band a model's outline errs by, all round its outline: its uncertainty where the run has no
+    // margin to move it by (applied with the margin, quantify_stage).
+    if (margin.profile && r.bandPx > 0) margin.bandMm2 = m.perimeterPx * r.bandPx * m.area.value / region.pixels;
+    if (margin.profile || margin.offsetPx) out.margin = std::move(margin);
     mv.values = quantify::areaValues(m);
     // The region's mean footprint: its area over its pixels (tilt included).
     if (region.pixels > 0 && m.area.value > 0) mmPerPx = std::sqrt(m.area.value / region.pixels);

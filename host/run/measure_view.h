@@ -34,15 +34,19 @@ struct ViewImage {
   const cv::Mat* components = nullptr;  // quantify::classComponents of the instance's class here
 };
 
+// An area view's mask margin (mask_margin.h), for the run-level pass that measures the margin and applies it.
+struct ViewMargin {
+  std::optional<quantify::MarginProfile> profile;  // where the image could not check the mask: its profile
+  std::optional<double> offsetPx;  // where it could: the offset that turned the mask into the region the image showed
+  double bandMm2 = 0;              // the unchecked mask's boundary uncertainty when no margin is measured: the band a
+                                   // model's outline errs by, all round its outline
+};
+
 struct ViewResult {
   std::optional<quantify::MeasuredView> view;  // nullopt: the defect's points hit no region here
   std::optional<quantify::CrackMeasurement> crack;  // cracks: the view's profiles, for the fused width
   std::vector<unsigned char> crop;              // JPEG, when asked for
-  // Area defects: the mask's margin profile (mask_margin.h) where the image could not check it, to be eroded by
-  // the run's margin; and where it could, the offset that turned the mask into the region the image showed.
-  std::optional<quantify::MarginProfile> margin;
-  std::optional<double> marginOffsetPx;
-  double bandUncertaintyMm2 = 0;  // the band term the unchecked mask's area uncertainty holds (in quadrature)
+  std::optional<ViewMargin> margin;              // area defects
 };
 
 // `owner`: the instance's index in the view's ownership map; `voxelMm`: the point spacing. Several threads may

@@ -50,12 +50,7 @@ struct Measurements {
   std::vector<std::map<int, quantify::MeasuredView>> byInstance;       // instance -> frame -> view
   std::vector<std::map<int, quantify::CrackMeasurement>> cracks;       // instance -> frame -> its profiles
   std::map<int, std::vector<unsigned char>> crops;
-  struct Margin {
-    std::optional<quantify::MarginProfile> profile;  // an unchecked mask's
-    std::optional<double> offsetPx;                  // a checked one's evidence
-    double bandMm2 = 0;
-  };
-  std::vector<std::map<int, Margin>> margins;  // instance -> frame -> the area view's mask margin
+  std::vector<std::map<int, ViewMargin>> margins;  // instance -> frame -> the area view's mask margin
 };
 
 // Everything measured in one frame: its product loaded once, ownership per class, the defects in parallel.
@@ -102,8 +97,7 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
     if (!results[k].view) continue;
     if (!results[k].crop.empty()) out.crops[clusters.instances[i].id] = std::move(results[k].crop);
     out.byInstance[i][frame] = std::move(*results[k].view);
-    if (results[k].margin || results[k].marginOffsetPx)
-      out.margins[i][frame] = {std::move(results[k].margin), results[k].marginOffsetPx, results[k].bandUncertaintyMm2};
+    if (results[k].margin) out.margins[i][frame] = std::move(*results[k].margin);
     if (results[k].crack) out.cracks[i][frame] = std::move(*results[k].crack);
   }
 }
@@ -111,7 +105,8 @@ void measureFrame(const RunContext& ctx, const FrameSet& frames, const Reconstru
 // The run's mask margin from the area views the image checked, and the views it could not check measured on their
 // masks eroded (or dilated) by it (mask_margin.h): their areas scaled by the pixels the moved outline holds over
 // the mask's, their uncertainty the margin's spread all round the outline in place of the band a model errs by;
-// their extents (length and width along the region's axes) less the margin either side.
+// their extents (length and width along the region's axes) less the margin either side. Without a margin, the band
+// a model's outline errs by goes into their areas' uncertainty instead.
 quantify::MaskMargin applyMaskMargin(const cluster::ClusterResult& clusters, Measurements& m) {
   std::vector<quantify::MarginSample> samples;
   for (std::size_t i = 0; i < m.margins.size(); ++i)
@@ -119,34 +114,36 @@ quantify::MaskMargin applyMaskMargin(const cluster::ClusterResult& clusters, Mea
       if (g.offsetPx) samples.push_back({clusters.instances[i].id, *g.offsetPx});
   const quantify::MaskMargin margin = quantify::calibrateMargin(samples);
   int applied = 0;
-  if (margin.calibrated)
-    for (std::size_t i = 0; i < m.margins.size(); ++i)
-      for (const auto& [frame, g] : m.margins[i]) {
-        if (!g.profile) continue;
-        const double n = g.profile->pixels();
-        const double ratio = g.profile->pixelsAt(margin.px) / n;
-        const double spread = 0.5 * (g.profile->pixelsAt(margin.px - 1.96 * margin.spreadPx) -
-                                     g.profile->pixelsAt(margin.px + 1.96 * margin.spreadPx)) / n;
-        quantify::MeasuredView& v = m.byInstance[i].at(frame);
-        double pixelMm = 0;
-        for (const auto& x : v.values)
-          if (x.key == "pixel_size_mm") pixelMm = x.value;
-        for (auto& x : v.values) {
-          if (x.unit == "mm2") {
-            const double base = std::sqrt(std::max(0.0, x.uncertainty * x.uncertainty - g.bandMm2 * g.bandMm2));
-            x.uncertainty = std::hypot(base * ratio, spread * x.value);
-            x.value *= ratio;
-          } else if (x.key == "length_mm" || x.key == "width_mm") {
-            // The extent along the region's axes: the margin on either side (at the region's mean pixel size).
-            x.value = std::max(0.0, x.value - 2 * margin.px * pixelMm);
-            x.uncertainty = std::hypot(x.uncertainty, 2 * 1.96 * margin.spreadPx * pixelMm);
-          }
-        }
-        v.marginPx = margin.px;
-        // The region measured: the mask moved by the margin (what an area trace keeps of this view's mask, too).
-        v.regionPixels = static_cast<int>(std::lround(g.profile->pixelsAt(margin.px)));
-        ++applied;
+  for (std::size_t i = 0; i < m.margins.size(); ++i)
+    for (const auto& [frame, g] : m.margins[i]) {
+      if (!g.profile) continue;
+      quantify::MeasuredView& v = m.byInstance[i].at(frame);
+      if (!margin.calibrated) {
+        for (auto& x : v.values)
+          if (x.unit == "mm2") x.uncertainty = std::hypot(x.uncertainty, g.bandMm2);
+        continue;
       }
+      const double n = g.profile->pixels();
+      const double ratio = g.profile->pixelsAt(margin.px) / n;
+      const double spread = 0.5 * (g.profile->pixelsAt(margin.px - 1.96 * margin.spreadPx) -
+                                   g.profile->pixelsAt(margin.px + 1.96 * margin.spreadPx)) / n;
+      const quantify::Value* size = quantify::findValue(v.values, "pixel_size_mm");
+      const double pixelMm = size ? size->value : 0;
+      for (auto& x : v.values) {
+        if (x.unit == "mm2") {
+          x.uncertainty = std::hypot(x.uncertainty * ratio, spread * x.value);
+          x.value *= ratio;
+        } else if (x.key == "length_mm" || x.key == "width_mm") {
+          // The extent along the region's axes: the margin on either side (at the region's mean pixel size).
+          x.value = std::max(0.0, x.value - 2 * margin.px * pixelMm);
+          x.uncertainty = std::hypot(x.uncertainty, 2 * 1.96 * margin.spreadPx * pixelMm);
+        }
+      }
+      v.marginPx = margin.px;
+      // The region measured: the mask moved by the margin (what an area trace keeps of this view's mask, too).
+      v.regionPixels = static_cast<int>(std::lround(g.profile->pixelsAt(margin.px)));
+      ++applied;
+    }
   if (margin.calibrated)
     spdlog::info("quantify: the masks' margin {:.2f} +- {:.2f} px from {} checked views of {} defects, applied to {} "
                  "views the image could not check", margin.px, margin.spreadPx, margin.views, margin.defects, applied);
